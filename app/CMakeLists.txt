@@ -1,0 +1,11 @@
+configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp @ONLY)
+
+strider_module(app
+  SOURCES src/scheduler.cpp src/config.cpp src/tasks.cpp src/runtime.cpp src/report.cpp
+          src/cli.cpp
+  PUBLIC_DEPS strider::hal strider::perception strider::nav
+  PRIVATE_DEPS strider::hal_sim strider::hal_linux yaml-cpp Threads::Threads)
+target_include_directories(strider_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+add_executable(strider src/main.cpp)
+target_link_libraries(strider PRIVATE strider::app)

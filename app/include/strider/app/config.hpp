@@ -1,0 +1,158 @@
+#pragma once
+// Strict configuration: a mission file names a robot file, a parameter file and a world file.
+// Every key is checked: unknown, missing, wrongly typed or out-of-range values stop start-up
+// with one line naming the file, the key path and what was expected (exit code 2).
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "strider/core/geometry.hpp"
+#include "strider/nav/command_limiter.hpp"
+#include "strider/perception/params.hpp"
+
+namespace strider::app {
+
+// Thrown only during start-up; the CLI turns it into one line on stderr and exit code 2.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct MountConfig {
+  double xyz[3] = {0, 0, 0};
+  double rpy[3] = {0, 0, 0};
+  [[nodiscard]] core::Pose3 pose() const {
+    return core::Pose3::from_xyz_rpy(xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]);
+  }
+};
+
+struct ScannerConfig {
+  std::string backend;  // "sim" (Linux backends arrive with the sensor issue)
+  std::string device;
+  double rate_hz = 40.0;
+  std::uint32_t steps = 1081;
+  double fov_deg = 270.0;
+  double range_min = 0.023;
+  double range_max = 30.0;
+  MountConfig mount{};
+};
+
+struct SpinningLidarConfig {
+  std::string backend;
+  std::string model;  // c16 | vlp16
+  std::uint16_t channels = 16;
+  double rate_hz = 10.0;
+  double azimuth_step_deg = 0.2;
+  double fov_min_deg = -15.0;
+  double fov_max_deg = 15.0;
+  double range_min = 0.2;
+  double range_max = 100.0;
+  MountConfig mount{};
+};
+
+struct RgbdConfig {
+  std::string backend;
+  std::string device;
+  std::uint32_t width = 640;
+  std::uint32_t height = 480;
+  double rate_hz = 30.0;
+  double fx = 615.0, fy = 615.0, cx = 320.0, cy = 240.0;
+  double range_max = 10.0;
+  MountConfig mount{};
+};
+
+struct ImuConfig {
+  std::string backend;
+  std::string device;
+  double rate_hz = 200.0;
+  MountConfig mount{};
+};
+
+struct CanConfig {
+  std::string backend;
+  std::string interface_name;
+  std::vector<std::uint8_t> node_ids;
+  std::uint32_t rx_queue = 256;
+};
+
+struct GpioLineConfig {
+  std::string backend;
+  std::string chip;
+  std::uint32_t line = 0;
+  bool active_low = false;
+};
+
+struct BaseConfig {
+  std::string type;  // skid_steer | differential
+  double track_width = 0.4;
+  double wheel_radius = 0.11;
+  double skid_multiplier = 1.0;
+  nav::VelocityLimits limits{};
+};
+
+struct RobotConfig {
+  std::string file;
+  std::string name;
+  BaseConfig base{};
+  std::optional<ScannerConfig> coronal_lidar;
+  std::optional<ScannerConfig> horizontal_lidar;
+  std::optional<SpinningLidarConfig> spinning_lidar;
+  std::optional<RgbdConfig> rgbd;
+  ImuConfig imu{};
+  CanConfig can{};
+  GpioLineConfig estop{};
+  GpioLineConfig motor_enable{};
+};
+
+struct GroupConfig {
+  std::string name;
+  int priority = 50;
+  int cpu = -1;
+};
+
+struct ParamsConfig {
+  std::string file;
+  std::int64_t base_tick_us = 5000;
+  bool lock_memory = true;
+  bool sched_fifo = true;
+  std::vector<GroupConfig> groups;
+  perception::StreamingParams streaming{};
+  double progress_period_s = 10.0;
+};
+
+struct WallConfig {
+  double a[2], b[2];
+  double height, thickness;
+};
+
+struct WorldConfig {
+  std::string file;
+  std::string name;
+  double ceiling = -1.0;  // none
+  std::vector<WallConfig> walls;
+  core::Pose2 start{};
+  std::vector<std::array<double, 2>> route;
+  std::vector<std::array<double, 2>> goals;
+};
+
+struct MissionConfig {
+  std::string file;
+  std::string name;
+  double duration_s = 60.0;
+  std::uint64_t seed = 1;
+  RobotConfig robot;
+  ParamsConfig params;
+  WorldConfig world;
+};
+
+// Loads and validates a mission and the files it names (paths relative to the mission file).
+// Throws ConfigError with the one-line message.
+MissionConfig load_mission(const std::string& path);
+
+// The rate groups the task table declares; the parameter file must configure exactly these.
+inline constexpr const char* kGroupNames[] = {"fast", "control", "perception", "slow"};
+
+}  // namespace strider::app

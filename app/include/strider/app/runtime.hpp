@@ -1,0 +1,72 @@
+#pragma once
+// The robot program: builds the HAL backends named by the robot file, the modules sized from the
+// parameter file and the task table, then runs the scheduler and writes the report.
+//
+// Phases: init() allocates everything (arenas, buffers, objects) and validates the task table;
+// run() seals the arenas (the start barrier), runs the loop, and after it stops the report is
+// written. Between the barrier and the end of the loop nothing allocates on the heap.
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "strider/app/config.hpp"
+#include "strider/app/scheduler.hpp"
+
+namespace strider::app {
+
+struct RunHooks {
+  // Called just after the start barrier and just before the loop ends (zero-allocation test).
+  void (*on_start)(void* ctx) = nullptr;
+  void (*on_stop)(void* ctx) = nullptr;
+  void* ctx = nullptr;
+};
+
+struct RunOptions {
+  double duration_s = 0.0;  // simulated seconds
+  std::uint64_t seed = 1;
+  bool progress = true;                                      // progress lines on stdout
+  volatile std::sig_atomic_t* stats_request = nullptr;       // set by SIGUSR1, cleared here
+  const volatile std::sig_atomic_t* stop_request = nullptr;  // set by SIGINT / SIGTERM
+};
+
+struct MemoryRow {
+  const char* name;
+  std::size_t bytes;  // the module's objects plus the buffers it took from its arena at init
+};
+
+struct RunSummary {
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double realtime_factor = 0.0;
+  std::uint64_t ticks = 0;
+  bool stopped_early = false;
+};
+
+class Runtime {
+ public:
+  explicit Runtime(MissionConfig config);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  [[nodiscard]] bool init(std::uint64_t seed, ErrorText& error);
+  void print_memory_table(std::FILE* out) const;
+  RunSummary run(const RunOptions& options, const RunHooks* hooks = nullptr);
+  [[nodiscard]] bool write_report(const std::string& path, const RunOptions& options,
+                                  const RunSummary& summary, ErrorText& error) const;
+
+  [[nodiscard]] const Scheduler& scheduler() const;
+  Scheduler& scheduler();
+  [[nodiscard]] std::vector<MemoryRow> memory_rows() const;
+  [[nodiscard]] std::size_t total_bytes() const;
+
+ private:
+  struct Parts;
+  MissionConfig config_;
+  std::unique_ptr<Parts> parts_;
+};
+
+}  // namespace strider::app

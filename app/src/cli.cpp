@@ -1,0 +1,209 @@
+#include "strider/app/cli.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "strider/app/config.hpp"
+#include "strider/app/runtime.hpp"
+#include "version.hpp"
+
+namespace strider::app {
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: strider <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  run       run a mission (simulated HAL: lockstep on the simulated clock)\n"
+    "  eval      score a run's detections against a world's ground truth\n"
+    "  version   print the version and build\n"
+    "\n"
+    "`strider <command> --help` describes each command.\n";
+
+constexpr const char* kRunUsage =
+    "usage: strider run --config MISSION.yaml --out DIR [--duration SECONDS] [--seed N]\n"
+    "                   [--quiet]\n"
+    "\n"
+    "Loads the mission and the robot, parameter and world files it names (every key is\n"
+    "validated; a bad file stops start-up with exit code 2), prints the memory table, runs the\n"
+    "static scheduler and writes DIR/report.json (see docs/report.md).\n"
+    "\n"
+    "  --config FILE      mission file, e.g. config/missions/office.yaml\n"
+    "  --out DIR          output folder, created if missing\n"
+    "  --duration SECONDS simulated time to run (default: the mission's duration)\n"
+    "  --seed N           random seed; the same seed gives a bit-identical run (default: the\n"
+    "                     mission's seed)\n"
+    "  --quiet            no progress lines\n"
+    "SIGUSR1 prints the scheduler statistics; SIGINT / SIGTERM stop the run and still write\n"
+    "the report.\n";
+
+constexpr const char* kEvalUsage =
+    "usage: strider eval --world WORLD.yaml --report REPORT.json\n"
+    "\n"
+    "Prints door and stair precision / recall against the world's ground truth. The matcher\n"
+    "comes with the simulation HAL (worlds with doors and stairs, detections in the report);\n"
+    "this build does not have it yet and exits with code 1.\n";
+
+constexpr const char* kVersionUsage =
+    "usage: strider version\n\nPrints version, git revision, build type and target.\n";
+
+bool is_help(std::string_view a) {
+  return a == "--help" || a == "-h";
+}
+
+int usage_error(std::FILE* err, const char* cmd, const std::string& what) {
+  std::fprintf(err, "strider %s: %s (see `strider %s --help`)\n", cmd, what.c_str(), cmd);
+  return 2;
+}
+
+bool parse_double(const char* s, double& out) {
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(s, &end);
+  return errno == 0 && end != s && *end == '\0';
+}
+
+bool parse_u64(const char* s, std::uint64_t& out) {
+  if (*s == '-' || *s == '\0') return false;
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtoull(s, &end, 10);
+  return errno == 0 && *end == '\0';
+}
+
+int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
+            const CliSignals& signals) {
+  std::string config, out_dir;
+  double duration = -1.0;
+  std::uint64_t seed = 0;
+  bool have_seed = false, quiet = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) return nullptr;
+      (void)name;
+      return argv[++i];
+    };
+    if (is_help(a)) {
+      std::fputs(kRunUsage, out);
+      return 0;
+    } else if (a == "--config") {
+      const char* v = value("--config");
+      if (v == nullptr) return usage_error(err, "run", "--config needs a file");
+      config = v;
+    } else if (a == "--out") {
+      const char* v = value("--out");
+      if (v == nullptr) return usage_error(err, "run", "--out needs a folder");
+      out_dir = v;
+    } else if (a == "--duration") {
+      const char* v = value("--duration");
+      if (v == nullptr || !parse_double(v, duration) || !(duration > 0.0) || duration > 1e6) {
+        return usage_error(err, "run", "--duration needs a number of seconds in (0, 1e6]");
+      }
+    } else if (a == "--seed") {
+      const char* v = value("--seed");
+      if (v == nullptr || !parse_u64(v, seed)) {
+        return usage_error(err, "run", "--seed needs a non-negative integer");
+      }
+      have_seed = true;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      return usage_error(err, "run", "unknown option '" + std::string(a) + "'");
+    }
+  }
+  if (config.empty()) return usage_error(err, "run", "--config MISSION.yaml is required");
+  if (out_dir.empty()) return usage_error(err, "run", "--out DIR is required");
+
+  MissionConfig mission;
+  try {
+    mission = load_mission(config);
+  } catch (const ConfigError& e) {
+    std::fprintf(err, "strider: config error: %s\n", e.what());
+    return 2;
+  }
+  RunOptions options;
+  options.duration_s = duration > 0.0 ? duration : mission.duration_s;
+  options.seed = have_seed ? seed : mission.seed;
+  options.progress = !quiet;
+  options.stats_request = signals.stats_request;
+  options.stop_request = signals.stop_request;
+
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(err, "strider: cannot create output folder %s: %s\n", out_dir.c_str(),
+                 ec.message().c_str());
+    return 1;
+  }
+
+  Runtime runtime(std::move(mission));
+  ErrorText error;
+  if (!runtime.init(options.seed, error)) {
+    std::fprintf(err, "strider: start-up failed: %s\n", error.text);
+    return 2;
+  }
+  if (!quiet) runtime.print_memory_table(out);
+  std::fflush(out);
+  const RunSummary summary = runtime.run(options);
+  const std::string report = (std::filesystem::path(out_dir) / "report.json").string();
+  if (!runtime.write_report(report, options, summary, error)) {
+    std::fprintf(err, "strider: %s\n", error.text);
+    return 1;
+  }
+  std::fprintf(out, "strider: ran %.1f s simulated in %.2f s (real-time factor %.1f)%s\n",
+               summary.sim_time_s, summary.wall_time_s, summary.realtime_factor,
+               summary.stopped_early ? ", stopped early" : "");
+  std::fprintf(out, "strider: report: %s\n", report.c_str());
+  return 0;
+}
+
+int cmd_version(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
+  if (argc > 0 && is_help(argv[0])) {
+    std::fputs(kVersionUsage, out);
+    return 0;
+  }
+  if (argc > 0) return usage_error(err, "version", "takes no arguments");
+  std::fprintf(out, "strider %s (git %s, %s, %s, %s)\n", kVersion, kGitSha, kBuildType, kTargetArch,
+               kCompiler);
+  return 0;
+}
+
+int cmd_eval(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
+  if (argc > 0 && is_help(argv[0])) {
+    std::fputs(kEvalUsage, out);
+    return 0;
+  }
+  std::fputs(
+      "strider eval: not available in this build: the detection matcher comes with the "
+      "simulation HAL (worlds with doors and stairs)\n",
+      err);
+  return 1;
+}
+
+}  // namespace
+
+int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
+             const CliSignals& signals) {
+  if (argc < 2) {
+    std::fputs(kUsage, err);
+    return 2;
+  }
+  const std::string_view cmd = argv[1];
+  if (is_help(cmd)) {
+    std::fputs(kUsage, out);
+    return 0;
+  }
+  if (cmd == "run") return cmd_run(argc - 2, argv + 2, out, err, signals);
+  if (cmd == "version" || cmd == "--version") return cmd_version(argc - 2, argv + 2, out, err);
+  if (cmd == "eval") return cmd_eval(argc - 2, argv + 2, out, err);
+  std::fprintf(err, "strider: unknown command '%s'\n%s", argv[1], kUsage);
+  return 2;
+}
+
+}  // namespace strider::app

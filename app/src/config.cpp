@@ -1,0 +1,510 @@
+#include "strider/app/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace strider::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fmt_num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string describe(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Scalar:
+      return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "an undefined value";
+  }
+}
+
+// Walks one YAML mapping, remembers which keys were read, and rejects the rest in finish().
+class Reader {
+ public:
+  Reader(YAML::Node node, std::string file, std::string path)
+      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+    if (!node_.IsMap()) fail_here("expected a mapping, got " + describe(node_));
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ConfigError(file_ + ": " + key_path(key) + ": " + what);
+  }
+  [[noreturn]] void fail_here(const std::string& what) const {
+    throw ConfigError(file_ + ": " + (path_.empty() ? "(top level)" : path_) + ": " + what);
+  }
+
+  [[nodiscard]] bool has(const char* key) const { return static_cast<bool>(node_[key]); }
+
+  double number(const char* key, double lo, double hi) {
+    const std::string expect = "a number in [" + fmt_num(lo) + ", " + fmt_num(hi) + "]";
+    const YAML::Node n = get(key, expect);
+    double v = 0.0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) {
+      fail(key, "expected " + expect + ", got " + describe(n));
+    }
+    if (v < lo || v > hi) fail(key, "expected " + expect + ", got " + fmt_num(v));
+    return v;
+  }
+
+  double number_or(const char* key, double fallback, double lo, double hi) {
+    return has(key) ? number(key, lo, hi) : (mark(key), fallback);
+  }
+
+  std::int64_t integer(const char* key, std::int64_t lo, std::int64_t hi) {
+    const std::string expect =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const YAML::Node n = get(key, expect);
+    std::int64_t v = 0;
+    if (!n.IsScalar() || !YAML::convert<std::int64_t>::decode(n, v)) {
+      fail(key, "expected " + expect + ", got " + describe(n));
+    }
+    if (v < lo || v > hi) fail(key, "expected " + expect + ", got " + std::to_string(v));
+    return v;
+  }
+
+  bool boolean(const char* key) {
+    const YAML::Node n = get(key, "true or false");
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
+      fail(key, "expected true or false, got " + describe(n));
+    }
+    return v;
+  }
+
+  std::string string(const char* key) {
+    const YAML::Node n = get(key, "a string");
+    if (!n.IsScalar() || n.Scalar().empty()) {
+      fail(key, "expected a non-empty string, got " + describe(n));
+    }
+    return n.Scalar();
+  }
+
+  std::string choice(const char* key, std::initializer_list<const char*> options) {
+    std::string list;
+    for (const char* o : options) list += (list.empty() ? "" : ", ") + std::string(o);
+    const YAML::Node n = get(key, "one of: " + list);
+    if (n.IsScalar()) {
+      for (const char* o : options) {
+        if (n.Scalar() == o) return o;
+      }
+    }
+    fail(key, "expected one of: " + list + ", got " + describe(n));
+  }
+
+  // A fixed-length list of numbers.
+  template <std::size_t N>
+  std::array<double, N> numbers(const char* key, double lo, double hi) {
+    const std::string expect =
+        "a list of " + std::to_string(N) + " numbers in [" + fmt_num(lo) + ", " + fmt_num(hi) + "]";
+    const YAML::Node n = get(key, expect);
+    if (!n.IsSequence() || n.size() != N) fail(key, "expected " + expect + ", got " + describe(n));
+    std::array<double, N> out{};
+    for (std::size_t i = 0; i < N; ++i) {
+      double v = 0.0;
+      if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || !std::isfinite(v) ||
+          v < lo || v > hi) {
+        fail(key + std::string("[") + std::to_string(i) + "]",
+             "expected a number in [" + fmt_num(lo) + ", " + fmt_num(hi) + "], got " +
+                 describe(n[i]));
+      }
+      out[i] = v;
+    }
+    return out;
+  }
+
+  Reader child(const char* key) {
+    const YAML::Node n = get(key, "a mapping");
+    return Reader(n, file_, key_path(key));
+  }
+
+  // A list; each element handed to `each(Reader-or-node, index)`.
+  YAML::Node sequence(const char* key, std::size_t min_len, std::size_t max_len) {
+    const std::string expect =
+        "a list of " + std::to_string(min_len) + ".." + std::to_string(max_len) + " entries";
+    const YAML::Node n = get(key, expect);
+    if (!n.IsSequence() || n.size() < min_len || n.size() > max_len) {
+      fail(key, "expected " + expect + ", got " +
+                    (n.IsSequence() ? std::to_string(n.size()) + " entries" : describe(n)));
+    }
+    return n;
+  }
+
+  Reader element(const YAML::Node& seq, const char* key, std::size_t i) const {
+    return Reader(seq[i], file_, key_path(key) + "[" + std::to_string(i) + "]");
+  }
+
+  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] std::string key_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  // Every key in the mapping must have been read.
+  void finish() const {
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (seen_.count(key) == 0) {
+        std::string known;
+        for (const auto& s : seen_) known += (known.empty() ? "" : ", ") + s;
+        fail(key, "unknown key (expected one of: " + known + ")");
+      }
+    }
+  }
+
+  void mark(const char* key) { seen_.insert(key); }
+
+ private:
+  YAML::Node get(const char* key, const std::string& expect) {
+    mark(key);
+    YAML::Node n = node_[key];
+    if (!n) fail(key, "missing key (expected " + expect + ")");
+    return n;
+  }
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+YAML::Node load_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot read file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    YAML::Node n = YAML::Load(ss.str());
+    if (!n || n.IsNull()) throw ConfigError(path + ": (top level): file is empty");
+    return n;
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
+
+std::string resolve(const std::string& base_file, const std::string& rel) {
+  const fs::path p(rel);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+MountConfig read_mount(Reader& parent) {
+  Reader r = parent.child("mount");
+  MountConfig m;
+  const auto xyz = r.numbers<3>("xyz", -10.0, 10.0);
+  const auto rpy = r.numbers<3>("rpy", -2.0 * M_PI, 2.0 * M_PI);
+  std::copy(xyz.begin(), xyz.end(), m.xyz);
+  std::copy(rpy.begin(), rpy.end(), m.rpy);
+  r.finish();
+  return m;
+}
+
+// Backends this build provides. The Linux drivers arrive with their own issues; naming one
+// before then is a configuration error, not a silent fallback to simulation.
+std::string read_backend(Reader& r) {
+  return r.choice("backend", {"sim"});
+}
+
+ScannerConfig read_scanner(Reader r) {
+  ScannerConfig s;
+  s.backend = read_backend(r);
+  s.device = r.has("device") ? r.string("device") : (r.mark("device"), std::string());
+  s.rate_hz = r.number("rate_hz", 1.0, 100.0);
+  s.steps = static_cast<std::uint32_t>(r.integer("steps", 2, 10000));
+  s.fov_deg = r.number("fov_deg", 1.0, 360.0);
+  s.range_min = r.number("range_min", 0.0, 10.0);
+  s.range_max = r.number("range_max", 0.1, 200.0);
+  if (s.range_max <= s.range_min) r.fail("range_max", "expected a value above range_min");
+  s.mount = read_mount(r);
+  r.finish();
+  return s;
+}
+
+GpioLineConfig read_gpio(Reader r) {
+  GpioLineConfig g;
+  g.backend = read_backend(r);
+  g.chip = r.string("chip");
+  g.line = static_cast<std::uint32_t>(r.integer("line", 0, 1023));
+  g.active_low = r.boolean("active_low");
+  r.finish();
+  return g;
+}
+
+RobotConfig read_robot(const std::string& file) {
+  Reader top(load_file(file), file, "");
+  Reader r = top.child("robot");
+  top.finish();
+  RobotConfig rc;
+  rc.file = file;
+  rc.name = r.string("name");
+
+  {
+    Reader b = r.child("base");
+    rc.base.type = b.choice("type", {"skid_steer", "differential"});
+    rc.base.track_width = b.number("track_width", 0.05, 5.0);
+    rc.base.wheel_radius = b.number("wheel_radius", 0.01, 2.0);
+    rc.base.skid_multiplier = b.number("skid_multiplier", 1.0, 5.0);
+    auto& l = rc.base.limits;
+    l.max_linear = b.number("max_speed", 0.01, 5.0);
+    l.max_angular = b.number("max_yaw_rate", 0.01, 10.0);
+    l.max_linear_accel = b.number("max_accel", 0.01, 20.0);
+    l.max_angular_accel = b.number("max_yaw_accel", 0.01, 50.0);
+    l.command_timeout = core::from_seconds(b.number("command_timeout", 0.02, 5.0));
+    b.finish();
+  }
+
+  {
+    Reader s = r.child("sensors");
+    if (s.has("coronal_lidar")) rc.coronal_lidar = read_scanner(s.child("coronal_lidar"));
+    s.mark("coronal_lidar");
+    if (s.has("horizontal_lidar")) rc.horizontal_lidar = read_scanner(s.child("horizontal_lidar"));
+    s.mark("horizontal_lidar");
+    if (s.has("spinning_lidar")) {
+      Reader l = s.child("spinning_lidar");
+      SpinningLidarConfig c;
+      c.backend = read_backend(l);
+      c.model = l.choice("model", {"c16", "vlp16"});
+      c.channels = static_cast<std::uint16_t>(l.integer("channels", 1, 128));
+      c.rate_hz = l.number("rate_hz", 5.0, 20.0);
+      c.azimuth_step_deg = l.number("azimuth_step_deg", 0.05, 2.0);
+      c.fov_min_deg = l.number("fov_min_deg", -90.0, 90.0);
+      c.fov_max_deg = l.number("fov_max_deg", -90.0, 90.0);
+      if (c.fov_max_deg < c.fov_min_deg) l.fail("fov_max_deg", "expected a value >= fov_min_deg");
+      c.range_min = l.number("range_min", 0.0, 10.0);
+      c.range_max = l.number("range_max", 1.0, 300.0);
+      c.mount = read_mount(l);
+      l.finish();
+      rc.spinning_lidar = c;
+    }
+    s.mark("spinning_lidar");
+    if (s.has("rgbd")) {
+      Reader c = s.child("rgbd");
+      RgbdConfig g;
+      g.backend = read_backend(c);
+      g.device = c.has("device") ? c.string("device") : (c.mark("device"), std::string());
+      g.width = static_cast<std::uint32_t>(c.integer("width", 16, 4096));
+      g.height = static_cast<std::uint32_t>(c.integer("height", 16, 4096));
+      g.rate_hz = c.number("rate_hz", 1.0, 120.0);
+      g.fx = c.number("fx", 1.0, 1e5);
+      g.fy = c.number("fy", 1.0, 1e5);
+      g.cx = c.number("cx", 0.0, static_cast<double>(g.width));
+      g.cy = c.number("cy", 0.0, static_cast<double>(g.height));
+      g.range_max = c.number("range_max", 0.5, 65.0);
+      g.mount = read_mount(c);
+      c.finish();
+      rc.rgbd = g;
+    }
+    s.mark("rgbd");
+    {
+      Reader i = s.child("imu");
+      rc.imu.backend = read_backend(i);
+      rc.imu.device = i.has("device") ? i.string("device") : (i.mark("device"), std::string());
+      rc.imu.rate_hz = i.number("rate_hz", 10.0, 2000.0);
+      rc.imu.mount = read_mount(i);
+      i.finish();
+    }
+    s.finish();
+  }
+
+  {
+    Reader c = r.child("can");
+    rc.can.backend = read_backend(c);
+    rc.can.interface_name = c.string("interface");
+    const YAML::Node ids = c.sequence("node_ids", 1, 16);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      int v = 0;
+      if (!ids[i].IsScalar() || !YAML::convert<int>::decode(ids[i], v) || v < 1 || v > 127) {
+        c.fail("node_ids[" + std::to_string(i) + "]",
+               "expected a CANopen node id in [1, 127], got " + describe(ids[i]));
+      }
+      if (std::find(rc.can.node_ids.begin(), rc.can.node_ids.end(), v) != rc.can.node_ids.end()) {
+        c.fail("node_ids[" + std::to_string(i) + "]",
+               "node id " + std::to_string(v) + " used twice");
+      }
+      rc.can.node_ids.push_back(static_cast<std::uint8_t>(v));
+    }
+    rc.can.rx_queue = static_cast<std::uint32_t>(c.integer("rx_queue", 16, 65536));
+    c.finish();
+  }
+
+  {
+    Reader g = r.child("gpio");
+    rc.estop = read_gpio(g.child("estop"));
+    rc.motor_enable = read_gpio(g.child("motor_enable"));
+    g.finish();
+  }
+  r.finish();
+  return rc;
+}
+
+perception::GridExtent read_grid(Reader r, double max_cells) {
+  perception::GridExtent g;
+  const auto mn = r.numbers<3>("min", -10000.0, 10000.0);
+  const auto mx = r.numbers<3>("max", -10000.0, 10000.0);
+  g.voxel = r.number("voxel", 0.01, 10.0);
+  for (int a = 0; a < 3; ++a) {
+    g.min[a] = mn[static_cast<std::size_t>(a)];
+    g.max[a] = mx[static_cast<std::size_t>(a)];
+    if (g.max[a] <= g.min[a]) {
+      r.fail("max", "expected each axis above min (axis " + std::to_string(a) + ")");
+    }
+    const double cells = (g.max[a] - g.min[a]) / g.voxel;
+    if (std::fabs(cells - std::round(cells)) > 1e-6 * std::max(1.0, cells)) {
+      r.fail("voxel", "expected a voxel size that divides the extent on axis " + std::to_string(a) +
+                          " (" + fmt_num(g.max[a] - g.min[a]) + " m)");
+    }
+  }
+  if (static_cast<double>(g.total_cells()) > max_cells) {
+    r.fail("voxel", "expected at most " + fmt_num(max_cells) + " cells, the extent gives " +
+                        fmt_num(static_cast<double>(g.total_cells())));
+  }
+  r.finish();
+  return g;
+}
+
+ParamsConfig read_params(const std::string& file) {
+  Reader top(load_file(file), file, "");
+  ParamsConfig p;
+  p.file = file;
+  {
+    Reader s = top.child("scheduler");
+    p.base_tick_us = s.integer("base_tick_us", 100, 1'000'000);
+    Reader rt = s.child("realtime");
+    p.lock_memory = rt.boolean("lock_memory");
+    p.sched_fifo = rt.boolean("sched_fifo");
+    rt.finish();
+    Reader g = s.child("groups");
+    for (const char* name : kGroupNames) {
+      Reader one = g.child(name);
+      GroupConfig gc;
+      gc.name = name;
+      gc.priority = static_cast<int>(one.integer("priority", 1, 99));
+      gc.cpu = static_cast<int>(one.integer("cpu", -1, 1023));
+      one.finish();
+      p.groups.push_back(gc);
+    }
+    g.finish();
+    s.finish();
+  }
+  {
+    Reader pr = top.child("perception");
+    Reader ring = pr.child("point_ring");
+    auto& pt = p.streaming.point_ring;
+    pt.seconds = ring.number("seconds", 1.0, 3600.0);
+    pt.points_per_scan = static_cast<std::uint32_t>(ring.integer("points_per_scan", 1, 1'000'000));
+    pt.scans_per_second = ring.number("scans_per_second", 0.1, 1000.0);
+    if (pt.capacity() > 200'000'000ULL) {
+      ring.fail("seconds",
+                "expected a ring of at most 200 M points, got " + std::to_string(pt.capacity()));
+    }
+    ring.finish();
+    p.streaming.static_grid = read_grid(pr.child("static_grid"), 5e7);
+    p.streaming.rolling_grid = read_grid(pr.child("rolling_grid"), 1e7);
+    p.streaming.alpha = pr.number("alpha", 0.5, 0.99);
+    p.streaming.chunk_overlap = pr.number("chunk_overlap", 0.1, 50.0);
+    pr.finish();
+  }
+  {
+    Reader rep = top.child("report");
+    p.progress_period_s = rep.number("progress_period", 0.1, 3600.0);
+    rep.finish();
+  }
+  top.finish();
+  return p;
+}
+
+std::array<double, 2> read_xy(const Reader& r, const YAML::Node& n, const std::string& key) {
+  double x = 0, y = 0;
+  if (!n.IsSequence() || n.size() != 2 || !YAML::convert<double>::decode(n[0], x) ||
+      !YAML::convert<double>::decode(n[1], y) || !std::isfinite(x) || !std::isfinite(y)) {
+    r.fail(key, "expected a point [x, y] in metres, got " + describe(n));
+  }
+  return {x, y};
+}
+
+WorldConfig read_world(const std::string& file) {
+  Reader top(load_file(file), file, "");
+  WorldConfig w;
+  w.file = file;
+  w.name = top.string("name");
+  w.ceiling = top.number_or("ceiling", -1.0, 0.5, 100.0);
+  const YAML::Node walls = top.sequence("walls", 1, 4096);
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    Reader wr = top.element(walls, "walls", i);
+    const auto a = wr.numbers<2>("a", -1e4, 1e4);
+    const auto b = wr.numbers<2>("b", -1e4, 1e4);
+    WallConfig wc{{a[0], a[1]},
+                  {b[0], b[1]},
+                  wr.number("height", 0.05, 100.0),
+                  wr.number("thickness", 0.01, 5.0)};
+    if (std::hypot(b[0] - a[0], b[1] - a[1]) < 1e-3)
+      wr.fail("b", "expected a point distinct from a");
+    wr.finish();
+    w.walls.push_back(wc);
+  }
+  Reader robot = top.child("robot");
+  {
+    Reader s = robot.child("start");
+    w.start.x = s.number("x", -1e4, 1e4);
+    w.start.y = s.number("y", -1e4, 1e4);
+    w.start.yaw = s.number("yaw", -2.0 * M_PI, 2.0 * M_PI);
+    s.finish();
+  }
+  for (const char* key : {"route", "goals"}) {
+    auto& out = std::string(key) == "route" ? w.route : w.goals;
+    if (!robot.has(key)) {
+      robot.mark(key);
+      continue;
+    }
+    const YAML::Node seq = robot.sequence(key, 0, 10000);
+    for (std::size_t i = 0; i < seq.size(); ++i) {
+      out.push_back(read_xy(robot, seq[i], std::string(key) + "[" + std::to_string(i) + "]"));
+    }
+  }
+  robot.finish();
+  top.finish();
+  return w;
+}
+
+}  // namespace
+
+MissionConfig load_mission(const std::string& path) {
+  Reader top(load_file(path), path, "");
+  Reader m = top.child("mission");
+  top.finish();
+  MissionConfig mc;
+  mc.file = path;
+  mc.name = m.string("name");
+  const std::string robot = resolve(path, m.string("robot"));
+  const std::string params = resolve(path, m.string("parameters"));
+  const std::string world = resolve(path, m.string("world"));
+  mc.duration_s = m.number("duration", 0.01, 1e6);
+  mc.seed =
+      static_cast<std::uint64_t>(m.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
+  m.finish();
+  mc.robot = read_robot(robot);
+  mc.params = read_params(params);
+  mc.world = read_world(world);
+  return mc;
+}
+
+}  // namespace strider::app

@@ -1,0 +1,57 @@
+#pragma once
+// Private: what the Runtime owns, shared by runtime.cpp and report.cpp.
+#include <optional>
+
+#include "strider/app/runtime.hpp"
+#include "strider/core/arena.hpp"
+#include "strider/hal/linux/linux_clock.hpp"
+#include "strider/hal/sim/sim_can.hpp"
+#include "strider/hal/sim/sim_clock.hpp"
+#include "strider/hal/sim/sim_gpio.hpp"
+#include "strider/hal/sim/sim_sensors.hpp"
+#include "strider/hal/sim/sim_world.hpp"
+#include "task_table.hpp"
+#include "tasks.hpp"
+
+namespace strider::app {
+
+// Everything the robot program owns, constructed in place once at init.
+struct Runtime::Parts {
+  core::Arena hal_arena{"hal.sim"};
+  core::Arena perception_arena{"perception"};
+  core::Arena nav_arena{"nav"};
+  core::Arena app_arena{"app"};
+
+  // Simulation HAL (the only backend set in this build).
+  hal::sim::SimClock clock;
+  hal::linux_backend::LinuxClock host_clock;
+  hal::sim::SimWorld world;
+  hal::sim::SimBody body;
+  hal::sim::SimCanNetwork can_net{clock};
+  hal::sim::SimCanBus* can = nullptr;
+  std::optional<hal::sim::SimLaserScanner> coronal;
+  std::optional<hal::sim::SimLaserScanner> horizontal;
+  std::optional<hal::sim::SimSpinningLidar> lidar;
+  std::optional<hal::sim::SimRgbdCamera> rgbd;
+  std::optional<hal::sim::SimImu> imu;
+  std::optional<hal::sim::SimGpioInput> estop_line;
+  hal::sim::SimGpioOutput motor_enable;
+
+  ImuTask imu_task;
+  EstopTask estop_task;
+  ScanTask scan_task;
+  LidarTask lidar_task;
+  CameraTask camera_task;
+  CanTask can_task;
+  std::optional<DriveTask> drive_task;
+  HealthTask health_task;
+
+  Scheduler scheduler;
+  RateGroupSpec groups[std::size(kGroupTable)];
+  TaskSpec tasks[std::size(kTaskTable)];
+  std::size_t task_count = 0;
+
+  core::Arena* arenas[4] = {&hal_arena, &perception_arena, &nav_arena, &app_arena};
+};
+
+}  // namespace strider::app

@@ -1,0 +1,47 @@
+#pragma once
+// The one table of every task Strider runs: rate group, period, budget and order. The rate
+// groups' periods live here too; their thread priority and CPU come from the parameter file.
+#include <cstdint>
+
+namespace strider::app {
+
+enum GroupId : std::uint8_t { kFast = 0, kControl = 1, kPerception = 2, kSlow = 3 };
+
+struct GroupRow {
+  const char* name;
+  std::int64_t period_us;
+};
+
+struct TaskRow {
+  const char* name;
+  GroupId group;
+  std::int64_t period_us;
+  std::int64_t budget_us;
+  std::uint8_t order;
+};
+
+// clang-format off
+inline constexpr GroupRow kGroupTable[] = {
+  {"fast",        5'000},
+  {"control",    20'000},
+  {"perception", 25'000},
+  {"slow",      100'000},
+};
+
+// Budgets are the measured worst case on the development machine with margin; the report's
+// max_us column against budget_us is how they are re-measured (simulated sensors do their ray
+// casting inside the reading task, so sim budgets include it).
+inline constexpr TaskRow kTaskTable[] = {
+  // name            group         period_us  budget_us  order
+  {"imu",            kFast,            5'000,       200,     0},
+  {"estop",          kFast,            5'000,       100,     1},
+  {"can_io",         kControl,        20'000,       500,     0},
+  {"drive",          kControl,        20'000,       300,     1},
+  {"scan_ingest",    kPerception,     25'000,     4'000,     0},
+  {"rgbd",           kPerception,     25'000,    12'000,     1},
+  {"lidar_ingest",   kPerception,    100'000,     8'000,     2},
+  {"health",         kSlow,          100'000,       200,     0},
+};
+// clang-format on
+
+}  // namespace strider::app

@@ -1,0 +1,17 @@
+#pragma once
+// Logging without allocation: formats into a stack buffer and writes one line to stderr.
+// Stateless on purpose (no logger singleton); callers that need throttling keep a counter.
+#include <cstdarg>
+
+namespace strider::core {
+
+enum class LogLevel { kDebug, kInfo, kWarn, kError };
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+void log(LogLevel level, const char* fmt, ...);
+
+void vlog(LogLevel level, const char* fmt, va_list args);
+
+}  // namespace strider::core

@@ -1,0 +1,32 @@
+#pragma once
+// Digital lines (libgpiod character device on Linux): e-stop inputs, enables, LEDs.
+#include <cstdint>
+
+#include "strider/core/status.hpp"
+#include "strider/core/time.hpp"
+
+namespace strider::hal {
+
+struct GpioEdge {
+  core::TimeNs stamp = 0;  // kernel event time on Linux
+  bool rising = false;
+};
+
+class GpioInput {
+ public:
+  virtual ~GpioInput() = default;
+  // Logical level (active-low lines are inverted by the backend). An error means the line
+  // could not be read; safety code treats that as the unsafe value.
+  [[nodiscard]] virtual core::Status read_level(bool& active) = 0;
+  // Next pending edge, oldest first; kNoData when none.
+  [[nodiscard]] virtual core::Status read_edge(GpioEdge& edge) = 0;
+};
+
+class GpioOutput {
+ public:
+  virtual ~GpioOutput() = default;
+  [[nodiscard]] virtual core::Status write(bool active) = 0;
+  [[nodiscard]] virtual bool last_written() const = 0;
+};
+
+}  // namespace strider::hal

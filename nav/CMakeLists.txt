@@ -1,0 +1,3 @@
+strider_module(nav
+  SOURCES src/command_limiter.cpp
+  PUBLIC_DEPS strider::hal)

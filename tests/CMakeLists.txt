@@ -1,0 +1,21 @@
+if(STRIDER_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+
+  # strider_test(NAME SOURCES... LIBS ... [LABELS ...]): one gtest binary, tests discovered when
+  # ctest runs (through qemu-aarch64 in the cross build).
+  function(strider_test name)
+    cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+    add_executable(${name} ${T_SOURCES})
+    target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main strider::options)
+    target_compile_definitions(${name} PRIVATE STRIDER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
+      PROPERTIES LABELS "${T_LABELS}" TIMEOUT 600)
+  endfunction()
+
+  add_subdirectory(unit)
+  add_subdirectory(integration)
+endif()
+if(STRIDER_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,20 @@
+strider_test(strider_integration_run SOURCES test_run.cpp
+  LIBS strider::app yaml-cpp LABELS integration)
+
+# The zero-allocation test replaces malloc / operator new with counting versions, which
+# AddressSanitizer's own allocator forbids: it runs in every build but the asan one.
+if(NOT STRIDER_SANITIZE)
+  strider_test(strider_integration_zero_alloc SOURCES test_zero_alloc.cpp counting_allocator.cpp
+    LIBS strider::app LABELS integration)
+endif()
+
+# The real binary, as a user runs it: exit codes and a valid JSON report. These start host
+# processes from a shell, so the emulated cross build leaves them out.
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(Python3 COMPONENTS Interpreter)
+  add_test(NAME cli.run_default_mission
+    COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_run.sh
+            $<TARGET_FILE:strider> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
+  set_tests_properties(cli.run_default_mission PROPERTIES LABELS "integration;host-only"
+    TIMEOUT 300)
+endif()

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Runs the strider binary as a user would: the default mission must exit 0 and write a valid
+# report.json; a broken configuration must exit 2 with one line naming the file and key.
+set -euo pipefail
+strider="$1"; src="$2"; out="$3"
+rm -rf "$out"; mkdir -p "$out"
+
+"$strider" version | grep -q '^strider '
+"$strider" run --config "$src/config/missions/office.yaml" --out "$out/run" --duration 3 --seed 7 \
+  > "$out/run.log"
+grep -q "report: $out/run/report.json" "$out/run.log"
+python3 - "$out/run/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+tasks = r["scheduler"]["tasks"]
+assert len(tasks) >= 6, tasks
+for t in tasks:
+    for k in ("name", "group", "rate_hz", "runs", "avg_us", "max_us", "overruns", "slips"):
+        assert k in t, (k, t)
+    assert t["runs"] > 0, t
+assert r["memory"]["total_bytes"] > 0
+assert r["mission"]["completed"] is True
+print("report ok:", len(tasks), "tasks,", r["memory"]["total_bytes"], "bytes")
+PY
+
+# Bad configuration: exit code 2, exactly one line on stderr naming file and key.
+cp -r "$src/config" "$out/config"
+sed -i 's/^  alpha: 0.75 .*/  alpha: 7/' "$out/config/default.yaml"
+set +e
+"$strider" run --config "$out/config/missions/office.yaml" --out "$out/bad" 2> "$out/bad.err" > /dev/null
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "expected exit code 2, got $rc"; cat "$out/bad.err"; exit 1; }
+[ "$(wc -l < "$out/bad.err")" -eq 1 ] || { echo "expected one line:"; cat "$out/bad.err"; exit 1; }
+grep -q "default.yaml: perception.alpha: expected a number in \[0.5, 0.99\], got 7" "$out/bad.err"
+echo "cli ok"

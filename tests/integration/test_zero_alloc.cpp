@@ -1,0 +1,73 @@
+// After the start barrier the steady-state loop allocates nothing: the default mission runs in
+// simulation for more than 1,000 scheduler cycles with every module in the task table, under
+// counting replacements of malloc / free / operator new / operator delete.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <string>
+
+#include "counting_allocator.hpp"
+#include "strider/app/config.hpp"
+#include "strider/app/runtime.hpp"
+
+namespace strider::app {
+namespace {
+
+using test::g_allocations;
+using test::g_count_allocations;
+using test::g_frees;
+
+void start_counting(void*) {
+  g_allocations = 0;
+  g_frees = 0;
+  g_count_allocations = true;
+}
+void stop_counting(void*) {
+  g_count_allocations = false;
+}
+
+TEST(ZeroAllocation, CounterSeesAllocations) {
+  // The check must be able to fail: an allocation inside the window is counted.
+  start_counting(nullptr);
+  int* volatile p = new int(7);
+  delete p;
+  void* volatile q = std::malloc(64);
+  std::free(q);
+  std::string s(100, 'x');  // beyond the small-string buffer
+  stop_counting(nullptr);
+  EXPECT_GE(g_allocations.load(), 3U);
+  EXPECT_GE(g_frees.load(), 2U);
+}
+
+TEST(ZeroAllocation, SteadyStateLoopOfTheDefaultMissionAllocatesNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
+  mission.params.progress_period_s = 1.0;  // exercise the progress line inside the loop
+  Runtime runtime(std::move(mission));
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(1, err)) << err.text;
+
+  volatile std::sig_atomic_t stats_request = 1;  // and the SIGUSR1 statistics printout
+  RunOptions options;
+  options.duration_s = 6.0;  // 1,200 base ticks of 5 ms
+  options.seed = 1;
+  options.progress = true;
+  options.stats_request = &stats_request;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  const RunSummary summary = runtime.run(options, &hooks);
+
+  EXPECT_GE(summary.ticks, 1000U);
+  EXPECT_EQ(stats_request, 0);
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
+  // Every task of the table ran inside the counted window.
+  const Scheduler& s = runtime.scheduler();
+  ASSERT_GE(s.task_count(), 8U);
+  for (std::size_t t = 0; t < s.task_count(); ++t) {
+    EXPECT_GT(s.task_stats(t).runs, 0U) << s.task(t).name;
+  }
+}
+
+}  // namespace
+}  // namespace strider::app

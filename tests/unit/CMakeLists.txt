@@ -1,0 +1,10 @@
+strider_test(strider_unit_core SOURCES test_containers.cpp test_arena.cpp
+  LIBS strider::core Threads::Threads LABELS unit)
+strider_test(strider_unit_scheduler SOURCES test_scheduler.cpp
+  LIBS strider::app strider::hal_sim strider::hal_linux LABELS unit)
+strider_test(strider_unit_hal_sim SOURCES test_sim_hal.cpp
+  LIBS strider::hal_sim LABELS unit)
+strider_test(strider_unit_modules SOURCES test_modules.cpp
+  LIBS strider::perception strider::nav LABELS unit)
+strider_test(strider_unit_config SOURCES test_config.cpp
+  LIBS strider::app LABELS unit)

@@ -1,0 +1,205 @@
+// Bad configuration stops start-up: one line naming the file, the key path and what was
+// expected, and exit code 2, through the same entry point main() uses.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "strider/app/cli.hpp"
+#include "strider/app/config.hpp"
+
+namespace strider::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+
+CliResult run_cli(std::initializer_list<const char*> args) {
+  std::vector<const char*> argv{"strider"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  char *out_buf = nullptr, *err_buf = nullptr;
+  std::size_t out_len = 0, err_len = 0;
+  std::FILE* out = open_memstream(&out_buf, &out_len);
+  std::FILE* err = open_memstream(&err_buf, &err_len);
+  const int code = cli_main(static_cast<int>(argv.size()), argv.data(), out, err);
+  std::fclose(out);
+  std::fclose(err);
+  CliResult r{code, std::string(out_buf, out_len), std::string(err_buf, err_len)};
+  std::free(out_buf);
+  std::free(err_buf);
+  return r;
+}
+
+// A private copy of config/ per test, edited by the case.
+class ConfigCopy {
+ public:
+  ConfigCopy() {
+    char tmpl[] = "/tmp/strider_config_XXXXXX";
+    dir_ = mkdtemp(tmpl);
+    fs::copy(fs::path(STRIDER_SOURCE_DIR) / "config", dir_ / "config", fs::copy_options::recursive);
+  }
+  ~ConfigCopy() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  [[nodiscard]] std::string path(const std::string& rel) const {
+    return (dir_ / "config" / rel).string();
+  }
+  [[nodiscard]] std::string mission() const { return path("missions/office.yaml"); }
+
+  // Replaces the first occurrence of `from` in the file (the test fails if it is absent).
+  void edit(const std::string& rel, const std::string& from, const std::string& to) const {
+    std::ifstream in(path(rel));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    const auto pos = text.find(from);
+    ASSERT_NE(pos, std::string::npos) << "'" << from << "' not in " << rel;
+    text.replace(pos, from.size(), to);
+    std::ofstream(path(rel)) << text;
+  }
+
+ private:
+  fs::path dir_;
+};
+
+struct BadCase {
+  const char* name;
+  const char* file;  // under config/
+  const char* from;
+  const char* to;
+  const char* message;  // expected after "<file>: "
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class BadConfig : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadConfig, StopsStartUpWithOneLineAndExitCode2) {
+  const BadCase& c = GetParam();
+  ConfigCopy cfg;
+  cfg.edit(c.file, c.from, c.to);
+  const std::string mission = cfg.mission();
+  const std::string out = cfg.path("../out");
+  const CliResult r = run_cli({"run", "--config", mission.c_str(), "--out", out.c_str()});
+  EXPECT_EQ(r.code, 2) << r.err;
+  // Exactly one line.
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  // Names the file (the edited one, or the mission for a reference to a missing file).
+  EXPECT_NE(r.err.find(c.message), std::string::npos)
+      << "expected '" << c.message << "' in: " << r.err;
+  // Nothing started: no report.
+  EXPECT_FALSE(fs::exists(fs::path(out) / "report.json"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadConfig,
+    ::testing::Values(
+        BadCase{"UnknownKey", "default.yaml", "  alpha: 0.75", "  alpah: 0.75\n  alpha: 0.75",
+                "default.yaml: perception.alpah: unknown key (expected one of: alpha,"},
+        BadCase{
+            "MissingKey", "default.yaml", "  chunk_overlap: 2.0", "",
+            "default.yaml: perception.chunk_overlap: missing key (expected a number in [0.1, 50])"},
+        BadCase{"WrongType", "default.yaml", "  alpha: 0.75", "  alpha: high",
+                "default.yaml: perception.alpha: expected a number in [0.5, 0.99], got 'high'"},
+        BadCase{"OutOfRange", "default.yaml", "  alpha: 0.75", "  alpha: 1.5",
+                "default.yaml: perception.alpha: expected a number in [0.5, 0.99], got 1.5"},
+        BadCase{"VoxelDoesNotDivide", "default.yaml", "    voxel: 0.1", "    voxel: 0.3",
+                "default.yaml: perception.rolling_grid.voxel: expected a voxel size that divides "
+                "the extent on axis 0 (8 m)"},
+        BadCase{"IntegerExpected", "default.yaml", "base_tick_us: 5000", "base_tick_us: 5000.5",
+                "default.yaml: scheduler.base_tick_us: expected an integer in [100, 1000000], got "
+                "'5000.5'"},
+        BadCase{"MissingGroup", "default.yaml",
+                "    slow:       {priority: 40, cpu: -1}     # 10 Hz: health", "",
+                "default.yaml: scheduler.groups.slow: missing key (expected a mapping)"},
+        BadCase{"BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
+                "task table: rate group 'fast' period 5000 us is not a positive multiple of the "
+                "base tick 3000 us"},
+        BadCase{"UnknownBackend", "robot/p3at_sim.yaml",
+                "      backend: sim\n      device: /dev/serial",
+                "      backend: hokuyo\n      device: /dev/serial",
+                "p3at_sim.yaml: robot.sensors.coronal_lidar.backend: expected one of: sim, got "
+                "'hokuyo'"},
+        BadCase{"NodeIdRange", "robot/p3at_sim.yaml", "node_ids: [1, 2, 3, 4]",
+                "node_ids: [1, 2, 300, 4]",
+                "p3at_sim.yaml: robot.can.node_ids[2]: expected a CANopen node id in [1, 127], got "
+                "'300'"},
+        BadCase{"NodeIdTwice", "robot/p3at_sim.yaml", "node_ids: [1, 2, 3, 4]",
+                "node_ids: [1, 2, 2, 4]",
+                "p3at_sim.yaml: robot.can.node_ids[2]: node id 2 used twice"},
+        BadCase{"MountShape", "robot/p3at_sim.yaml", "{xyz: [0.25, 0.0, 0.30]", "{xyz: [0.25, 0.0]",
+                "p3at_sim.yaml: robot.sensors.horizontal_lidar.mount.xyz: expected a list of 3 "
+                "numbers in [-10, 10], got a list"},
+        BadCase{"ScannerRangeOrder", "robot/p3at_sim.yaml",
+                "      range_min: 0.023\n      range_max: 30.0",
+                "      range_min: 9.0\n      range_max: 8.0",
+                "p3at_sim.yaml: robot.sensors.coronal_lidar.range_max: expected a value above "
+                "range_min"},
+        BadCase{"LidarRangeTooShort", "robot/p3at_sim.yaml", "      range_max: 100.0",
+                "      range_max: 0.1",
+                "p3at_sim.yaml: robot.sensors.spinning_lidar.range_max: expected a number in [1, "
+                "300], got 0.1"},
+        BadCase{"DegenerateWall", "worlds/office.yaml", "{a: [0, -1.5], b: [13.5, -1.5]",
+                "{a: [0, -1.5], b: [0, -1.5]",
+                "office.yaml: walls[0].b: expected a point distinct from a"},
+        BadCase{"WorldUnknownKey", "worlds/office.yaml", "ceiling: 2.8", "ceiling: 2.8\nfloor: 0",
+                "office.yaml: floor: unknown key"},
+        BadCase{"MissingFile", "missions/office.yaml", "../worlds/office.yaml",
+                "../worlds/nowhere.yaml", "worlds/nowhere.yaml: cannot read file"},
+        BadCase{"YamlSyntax", "missions/office.yaml", "  name: office", "  name: [office",
+                "missions/office.yaml:"},
+        BadCase{"NegativeSeed", "missions/office.yaml", "seed: 1", "seed: -4",
+                "office.yaml: mission.seed: expected an integer in [0, "}),
+    [](const ::testing::TestParamInfo<BadCase>& param_info) {
+      return std::string(param_info.param.name);
+    });
+
+TEST(Config, ShippedMissionLoads) {
+  const MissionConfig m =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
+  EXPECT_EQ(m.name, "office");
+  EXPECT_EQ(m.robot.name, "p3at-sim");
+  EXPECT_TRUE(m.robot.coronal_lidar.has_value());
+  EXPECT_EQ(m.robot.can.node_ids.size(), 4U);
+  EXPECT_EQ(m.params.groups.size(), std::size(kGroupNames));
+  // The streaming-grid defaults of the paper.
+  EXPECT_EQ(m.params.streaming.static_grid.cells(0), 800U);
+  EXPECT_EQ(m.params.streaming.static_grid.cells(2), 20U);
+  EXPECT_EQ(m.params.streaming.rolling_grid.cells(0), 80U);
+  EXPECT_EQ(m.params.streaming.rolling_grid.cells(2), 15U);
+  EXPECT_EQ(m.params.streaming.point_ring.capacity(), 180U * 40U * 1080U);
+  EXPECT_DOUBLE_EQ(m.params.streaming.alpha, 0.75);
+  EXPECT_GE(m.world.walls.size(), 4U);
+}
+
+TEST(Cli, UsageErrorsExitWith2AndHelpWith0) {
+  EXPECT_EQ(run_cli({}).code, 2);
+  EXPECT_EQ(run_cli({"fly"}).code, 2);
+  EXPECT_EQ(run_cli({"run"}).code, 2);
+  EXPECT_EQ(run_cli({"run", "--config", "x.yaml", "--out", "o", "--seed", "-1"}).code, 2);
+  EXPECT_EQ(run_cli({"run", "--config", "x.yaml", "--out", "o", "--duration", "abc"}).code, 2);
+  const CliResult help = run_cli({"run", "--help"});
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--duration SECONDS"), std::string::npos);
+  EXPECT_EQ(run_cli({"--help"}).code, 0);
+  EXPECT_EQ(run_cli({"version", "--help"}).code, 0);
+  EXPECT_EQ(run_cli({"eval", "--help"}).code, 0);
+  const CliResult v = run_cli({"version"});
+  EXPECT_EQ(v.code, 0);
+  EXPECT_EQ(v.out.rfind("strider ", 0), 0U);
+}
+
+}  // namespace
+}  // namespace strider::app
