@@ -27,7 +27,7 @@ constexpr const char* kUsage =
 
 constexpr const char* kRunUsage =
     "usage: strider run --config MISSION.yaml --out DIR [--duration SECONDS] [--seed N]\n"
-    "                   [--quiet]\n"
+    "                   [--realtime] [--quiet]\n"
     "\n"
     "Loads the mission and the robot, parameter and world files it names (every key is\n"
     "validated; a bad file stops start-up with exit code 2), prints the memory table, runs the\n"
@@ -38,6 +38,9 @@ constexpr const char* kRunUsage =
     "  --duration SECONDS simulated time to run (default: the mission's duration)\n"
     "  --seed N           random seed; the same seed gives a bit-identical run (default: the\n"
     "                     mission's seed)\n"
+    "  --realtime         run the rate groups as real-time threads on the host clock\n"
+    "                     (SCHED_FIFO, CPU affinity and mlockall when permitted) instead of\n"
+    "                     lockstep on the simulated clock; --duration is then wall time\n"
     "  --quiet            no progress lines\n"
     "SIGUSR1 prints the scheduler statistics; SIGINT / SIGTERM stop the run and still write\n"
     "the report.\n";
@@ -81,7 +84,7 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   std::string config, out_dir;
   double duration = -1.0;
   std::uint64_t seed = 0;
-  bool have_seed = false, quiet = false;
+  bool have_seed = false, quiet = false, realtime = false;
   for (int i = 0; i < argc; ++i) {
     const std::string_view a = argv[i];
     auto value = [&](const char* name) -> const char* {
@@ -111,6 +114,8 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
         return usage_error(err, "run", "--seed needs a non-negative integer");
       }
       have_seed = true;
+    } else if (a == "--realtime") {
+      realtime = true;
     } else if (a == "--quiet") {
       quiet = true;
     } else {
@@ -144,7 +149,7 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
 
   Runtime runtime(std::move(mission));
   ErrorText error;
-  if (!runtime.init(options.seed, error)) {
+  if (!runtime.init(options.seed, realtime ? RunMode::kRealtime : RunMode::kLockstep, error)) {
     std::fprintf(err, "strider: start-up failed: %s\n", error.text);
     return 2;
   }

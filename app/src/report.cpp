@@ -48,7 +48,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
 
   const Scheduler& s = p.scheduler;
   j.begin_object("scheduler");
-  j.field("mode", "lockstep");
+  j.field("mode", p.realtime ? "realtime" : "lockstep");
   j.field("base_tick_us", core::to_us(s.base_tick()));
   j.field("ticks", summary.ticks);
   j.begin_array("groups");

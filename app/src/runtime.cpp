@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "runtime_parts.hpp"
+#include "strider/core/log.hpp"
 
 namespace strider::app {
 
@@ -44,9 +45,12 @@ hal::LaserScannerInfo scanner_info(const ScannerConfig& c) {
 
 }  // namespace
 
-bool Runtime::init(std::uint64_t seed, ErrorText& error) {
+bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   parts_ = std::make_unique<Parts>();
   Parts& p = *parts_;
+  p.realtime = mode == RunMode::kRealtime;
+  if (p.realtime) p.device_clock = &p.host_clock;
+  hal::Clock& dev_clock = *p.device_clock;
   const RobotConfig& rc = config_.robot;
   const WorldConfig& wc = config_.world;
 
@@ -69,7 +73,7 @@ bool Runtime::init(std::uint64_t seed, ErrorText& error) {
     sc.info = scanner_info(c);
     sc.mount = c.mount.pose();
     sc.seed = seed * 1000 + sensor_id;
-    slot.emplace(sc, p.clock, p.world, p.body);
+    slot.emplace(sc, dev_clock, p.world, p.body);
     return p.scan_task.add(p.perception_arena, *slot, sc.mount, sensor_id++, name);
   };
   if (rc.coronal_lidar && !scanner(p.coronal, *rc.coronal_lidar, "coronal_lidar")) {
@@ -104,7 +108,7 @@ bool Runtime::init(std::uint64_t seed, ErrorText& error) {
         c.channels * static_cast<std::uint32_t>(std::lround(360.0 / c.azimuth_step_deg));
     lc.mount = c.mount.pose();
     lc.seed = seed * 1000 + 10;
-    p.lidar.emplace(lc, p.clock, p.world, p.body);
+    p.lidar.emplace(lc, dev_clock, p.world, p.body);
     if (!p.lidar_task.init(p.perception_arena, *p.lidar, lc.mount)) {
       error.set("init: spinning lidar buffers");
       return false;
@@ -125,7 +129,7 @@ bool Runtime::init(std::uint64_t seed, ErrorText& error) {
     cc.range_max = static_cast<float>(c.range_max);
     cc.mount = c.mount.pose();
     cc.seed = seed * 1000 + 20;
-    p.rgbd.emplace(cc, p.clock, p.world, p.body);
+    p.rgbd.emplace(cc, dev_clock, p.world, p.body);
     if (!p.rgbd->init(p.hal_arena) || !p.camera_task.init(p.perception_arena, *p.rgbd)) {
       error.set("init: camera buffers");
       return false;
@@ -135,7 +139,7 @@ bool Runtime::init(std::uint64_t seed, ErrorText& error) {
   hal::sim::SimImuConfig ic;
   ic.rate_hz = static_cast<float>(rc.imu.rate_hz);
   ic.seed = seed * 1000 + 30;
-  p.imu.emplace(ic, p.clock, p.body);
+  p.imu.emplace(ic, dev_clock, p.body);
   if (!p.imu_task.init(p.app_arena, *p.imu, rc.imu.rate_hz,
                        core::from_us(kTaskTable[0].period_us))) {
     error.set("init: imu buffers");
@@ -143,14 +147,15 @@ bool Runtime::init(std::uint64_t seed, ErrorText& error) {
   }
 
   // Safety lines: the simulated e-stop starts released (a real line is read, never assumed).
-  p.estop_line.emplace(p.clock, false);
+  p.estop_line.emplace(dev_clock, false);
   if (!p.estop_line->init(p.hal_arena, 64)) {
     error.set("init: e-stop edge ring");
     return false;
   }
   p.estop_task.input = &*p.estop_line;
 
-  p.can = p.can_net.attach(p.hal_arena, rc.can.rx_queue);
+  p.can_net.emplace(dev_clock);
+  p.can = p.can_net->attach(p.hal_arena, rc.can.rx_queue);
   if (p.can == nullptr) {
     error.set("init: CAN endpoint");
     return false;
@@ -249,51 +254,96 @@ void Runtime::print_memory_table(std::FILE* out) const {
   std::fprintf(out, "  %-12s %14zu\n", "total", total_bytes());
 }
 
+namespace {
+
+void write_progress(double sim, double total, double wall) {
+  char line[160];
+  const int len =
+      std::snprintf(line, sizeof line, "strider: %.1f / %.1f s, %.0f%%, real-time factor %.1f\n",
+                    sim, total, 100.0 * sim / total, wall > 0.0 ? sim / wall : 0.0);
+  if (len > 0) {
+    ssize_t w = ::write(STDOUT_FILENO, line, static_cast<std::size_t>(len));
+    (void)w;
+  }
+}
+
+// Between slices of the loop: SIGUSR1 statistics and SIGINT / SIGTERM. Allocation-free.
+bool poll_signals(const RunOptions& options, const Scheduler& scheduler) {
+  if (options.stats_request != nullptr && *options.stats_request != 0) {
+    *options.stats_request = 0;
+    scheduler.print_stats(STDERR_FILENO);
+  }
+  return options.stop_request != nullptr && *options.stop_request != 0;
+}
+
+}  // namespace
+
 RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   Parts& p = *parts_;
   RunSummary summary;
   const core::TimeNs tick = p.scheduler.base_tick();
-  const auto total_ticks = static_cast<std::uint64_t>(
-      std::llround(options.duration_s * 1e9 / static_cast<double>(tick)));
-  const std::uint64_t ticks_per_slice = std::max<std::uint64_t>(1, core::kNsPerS / tick / 10);
-  const auto progress_ticks = static_cast<std::uint64_t>(
-      std::max(1.0, config_.params.progress_period_s * 1e9 / static_cast<double>(tick)));
+  const core::TimeNs duration = core::from_seconds(options.duration_s);
+  const core::TimeNs progress_period = core::from_seconds(config_.params.progress_period_s);
 
+  if (p.realtime) {
+    ErrorText error;
+    const RealtimeOptions rt{config_.params.lock_memory, config_.params.sched_fifo};
+    if (!p.scheduler.start_realtime(p.host_clock, rt, error)) {
+      core::log(core::LogLevel::kError, "%s", error.text);
+      summary.stopped_early = true;
+      return summary;
+    }
+  }
   // Start barrier: from here on the arenas refuse every request.
   for (core::Arena* a : p.arenas) a->seal();
   if (hooks != nullptr && hooks->on_start != nullptr) hooks->on_start(hooks->ctx);
   const core::TimeNs wall0 = p.host_clock.now();
-  std::uint64_t done = 0;
-  std::uint64_t next_progress = progress_ticks;
-  while (done < total_ticks) {
-    const std::uint64_t n = std::min(ticks_per_slice, total_ticks - done);
-    p.scheduler.run_lockstep(p.clock, p.host_clock, n);
-    done += n;
-    if (options.stats_request != nullptr && *options.stats_request != 0) {
-      *options.stats_request = 0;
-      p.scheduler.print_stats(STDERR_FILENO);  // allocation-free
-    }
-    if (options.stop_request != nullptr && *options.stop_request != 0) {
-      summary.stopped_early = true;
-      break;
-    }
-    if (options.progress && done >= next_progress && done < total_ticks) {
-      next_progress += progress_ticks;
-      const double sim = core::to_seconds(p.clock.now());
-      const double wall = core::to_seconds(p.host_clock.now() - wall0);
-      char line[160];
-      const int len = std::snprintf(
-          line, sizeof line, "strider: sim %.1f / %.1f s, %.0f%%, real-time factor %.1f\n", sim,
-          options.duration_s, 100.0 * sim / options.duration_s, wall > 0.0 ? sim / wall : 0.0);
-      if (len > 0) {
-        ssize_t w = ::write(STDOUT_FILENO, line, static_cast<std::size_t>(len));
-        (void)w;
+  core::TimeNs next_progress = progress_period;
+
+  if (p.realtime) {
+    p.scheduler.release(p.host_clock);
+    core::TimeNs elapsed = 0;
+    while (elapsed < duration) {
+      p.host_clock.sleep_until(p.host_clock.now() +
+                               std::min(core::from_ms(100), duration - elapsed));
+      elapsed = p.host_clock.now() - wall0;
+      if (poll_signals(options, p.scheduler)) {
+        summary.stopped_early = true;
+        break;
+      }
+      if (options.progress && elapsed >= next_progress && elapsed < duration) {
+        next_progress += progress_period;
+        write_progress(core::to_seconds(elapsed), options.duration_s, core::to_seconds(elapsed));
       }
     }
+    // End of the steady state; joining the threads (teardown) frees their thread state.
+    if (hooks != nullptr && hooks->on_stop != nullptr) hooks->on_stop(hooks->ctx);
+    p.scheduler.stop();
+    summary.sim_time_s = core::to_seconds(p.host_clock.now() - wall0);
+    summary.ticks = static_cast<std::uint64_t>((p.host_clock.now() - wall0) / tick);
+  } else {
+    const auto total_ticks = static_cast<std::uint64_t>(duration / tick);
+    const std::uint64_t ticks_per_slice = std::max<std::uint64_t>(1, core::kNsPerS / tick / 10);
+    std::uint64_t done = 0;
+    while (done < total_ticks) {
+      const std::uint64_t n = std::min(ticks_per_slice, total_ticks - done);
+      p.scheduler.run_lockstep(p.clock, p.host_clock, n);
+      done += n;
+      if (poll_signals(options, p.scheduler)) {
+        summary.stopped_early = true;
+        break;
+      }
+      const core::TimeNs sim = static_cast<core::TimeNs>(done) * tick;
+      if (options.progress && sim >= next_progress && done < total_ticks) {
+        next_progress += progress_period;
+        write_progress(core::to_seconds(sim), options.duration_s,
+                       core::to_seconds(p.host_clock.now() - wall0));
+      }
+    }
+    if (hooks != nullptr && hooks->on_stop != nullptr) hooks->on_stop(hooks->ctx);
+    summary.ticks = done;
+    summary.sim_time_s = core::to_seconds(static_cast<core::TimeNs>(done) * tick);
   }
-  if (hooks != nullptr && hooks->on_stop != nullptr) hooks->on_stop(hooks->ctx);
-  summary.ticks = done;
-  summary.sim_time_s = core::to_seconds(static_cast<core::TimeNs>(done) * tick);
   summary.wall_time_s = core::to_seconds(p.host_clock.now() - wall0);
   summary.realtime_factor =
       summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;

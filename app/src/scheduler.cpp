@@ -256,10 +256,8 @@ void Scheduler::group_thread(std::size_t g, hal::Clock& clock, const RealtimeOpt
                 rg.name, rg.cpu, std::strerror(rc));
     }
   }
-  while (!go_.load(std::memory_order_acquire)) {
-    if (stop_.load(std::memory_order_acquire)) return;
-    std::this_thread::yield();
-  }
+  // Block (futex, no spinning: a SCHED_FIFO spinner could starve the releasing thread).
+  go_.wait(false, std::memory_order_acquire);
   GroupState& st = state_[g];
   while (!stop_.load(std::memory_order_acquire)) {
     const TimeNs activation = start_ + st.next_cycle * rg.period;
@@ -290,16 +288,22 @@ bool Scheduler::start_realtime(hal::Clock& clock, const RealtimeOptions& options
   for (std::size_t g = 0; g < group_count_; ++g) {
     threads_[g] = std::thread([this, g, &clock, options] { group_thread(g, clock, options); });
   }
-  // Start barrier: the first activation is one base tick from now, aligned for every group.
-  start_ = clock.now() + base_tick_;
   started_ = true;
   running_.store(true, std::memory_order_release);
-  go_.store(true, std::memory_order_release);
   return true;
+}
+
+void Scheduler::release(const hal::Clock& clock) {
+  // The first activation is one base tick from now, the same instant for every group.
+  start_ = clock.now() + base_tick_;
+  go_.store(true, std::memory_order_release);
+  go_.notify_all();
 }
 
 void Scheduler::stop() {
   stop_.store(true, std::memory_order_release);
+  go_.store(true, std::memory_order_release);  // threads still waiting for release exit
+  go_.notify_all();
   for (std::size_t g = 0; g < kMaxGroups; ++g) {
     if (threads_[g].joinable()) threads_[g].join();
   }

@@ -135,10 +135,12 @@ void DriveTask::run(core::TimeNs now) {
 }
 
 void HealthTask::run(core::TimeNs now) {
+  if (first_run < 0) first_run = now;
   for (std::size_t i = 0; i < count; ++i) {
     Watch& w = watches[i];
     const core::TimeNs last = *w.last_stamp;
-    if (now > w.max_age && (last < 0 || now - last > w.max_age)) ++w.stale_checks;
+    const core::TimeNs since = last < 0 ? first_run : last;
+    if (now - since > w.max_age) ++w.stale_checks;
   }
 }
 

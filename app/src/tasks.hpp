@@ -132,6 +132,7 @@ struct HealthTask {
   static constexpr std::size_t kMaxWatches = 8;
   Watch watches[kMaxWatches];
   std::size_t count = 0;
+  core::TimeNs first_run = -1;  // sensors get max_age from here to deliver their first data
 
   void watch(const char* name, const core::TimeNs* last_stamp, core::TimeNs max_age) {
     if (count < kMaxWatches) watches[count++] = Watch{name, last_stamp, max_age, 0};

@@ -34,3 +34,24 @@ set -e
 [ "$(wc -l < "$out/bad.err")" -eq 1 ] || { echo "expected one line:"; cat "$out/bad.err"; exit 1; }
 grep -q "default.yaml: perception.alpha: expected a number in \[0.5, 0.99\], got 7" "$out/bad.err"
 echo "cli ok"
+
+# Signals: SIGUSR1 prints the statistics table on stderr, SIGINT stops the run early and the
+# report is still written, marked not completed. Real-time mode, so the run lasts long enough.
+"$strider" run --config "$src/config/missions/office.yaml" --out "$out/sig" --duration 30 \
+  --realtime --quiet > "$out/sig.log" 2> "$out/sig.err" &
+pid=$!
+sleep 2
+kill -USR1 "$pid"
+sleep 1
+kill -INT "$pid"
+wait "$pid"
+grep -q "^task .*overruns" "$out/sig.err" || { echo "no statistics on SIGUSR1"; cat "$out/sig.err"; exit 1; }
+grep -q "^scan_ingest " "$out/sig.err"
+python3 - "$out/sig/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["mission"]["completed"] is False, r["mission"]
+assert r["scheduler"]["mode"] == "realtime"
+assert 2.0 < r["mission"]["duration_s"] < 20.0, r["mission"]
+PY
+echo "signals ok"

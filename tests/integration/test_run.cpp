@@ -32,7 +32,7 @@ RunOutput run_mission(std::uint64_t seed, double seconds) {
       load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
   Runtime runtime(std::move(mission));
   ErrorText err;
-  EXPECT_TRUE(runtime.init(seed, err)) << err.text;
+  EXPECT_TRUE(runtime.init(seed, RunMode::kLockstep, err)) << err.text;
   Trace trace;
   runtime.scheduler().set_observer(&trace);
   RunOptions options;
@@ -56,6 +56,7 @@ TEST(Run, DefaultMissionReport) {
   EXPECT_TRUE(rep["mission"]["completed"].as<bool>());
   EXPECT_DOUBLE_EQ(rep["mission"]["duration_s"].as<double>(), 2.0);
   EXPECT_GT(rep["realtime_factor"].as<double>(), 0.0);
+  EXPECT_EQ(rep["scheduler"]["mode"].as<std::string>(), "lockstep");
   const YAML::Node tasks = rep["scheduler"]["tasks"];
   ASSERT_TRUE(tasks.IsSequence());
   ASSERT_EQ(tasks.size(), 8U);

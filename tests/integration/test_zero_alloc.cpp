@@ -46,7 +46,7 @@ TEST(ZeroAllocation, SteadyStateLoopOfTheDefaultMissionAllocatesNothing) {
   mission.params.progress_period_s = 1.0;  // exercise the progress line inside the loop
   Runtime runtime(std::move(mission));
   ErrorText err;
-  ASSERT_TRUE(runtime.init(1, err)) << err.text;
+  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
 
   volatile std::sig_atomic_t stats_request = 1;  // and the SIGUSR1 statistics printout
   RunOptions options;
@@ -67,6 +67,34 @@ TEST(ZeroAllocation, SteadyStateLoopOfTheDefaultMissionAllocatesNothing) {
   for (std::size_t t = 0; t < s.task_count(); ++t) {
     EXPECT_GT(s.task_stats(t).runs, 0U) << s.task(t).name;
   }
+}
+
+}  // namespace
+}  // namespace strider::app
+
+namespace strider::app {
+namespace {
+
+TEST(ZeroAllocation, RealtimeRateGroupThreadsAllocateNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
+  mission.params.sched_fifo = false;  // the test runs beside others; priorities do not matter
+  mission.params.lock_memory = false;
+  mission.params.progress_period_s = 0.5;
+  Runtime runtime(std::move(mission));
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(1, RunMode::kRealtime, err)) << err.text;
+  volatile std::sig_atomic_t stats_request = 1;
+  RunOptions options;
+  options.duration_s = 1.5;  // wall seconds: 300 cycles of the fast group
+  options.progress = true;
+  options.stats_request = &stats_request;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  const RunSummary summary = runtime.run(options, &hooks);
+  EXPECT_GE(summary.wall_time_s, 1.5);
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
+  EXPECT_GT(runtime.scheduler().task_stats(0).runs, 100U);
 }
 
 }  // namespace

@@ -268,6 +268,7 @@ TEST(Scheduler, RealtimeDetectsOverrunsAndSlips) {
   RealtimeOptions opt;
   opt.lock_memory = false;  // the test does not need locked pages
   ASSERT_TRUE(s.start_realtime(clock, opt, err)) << err.text;
+  s.release(clock);
   clock.sleep_until(clock.now() + from_ms(300));
   s.stop();
   const TaskStats st = s.task_stats(0);

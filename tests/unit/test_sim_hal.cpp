@@ -89,9 +89,10 @@ TEST(SimLaserScanner, SameSeedSameNoise) {
   core::Arena arena("t");
   SimWorld w;
   make_room(arena, w);
-  SimClock clock(from_ms(30));
+  SimClock clock;
   SimBody body;
   SimLaserScanner a(horizontal_scanner(), clock, w, body), b(horizontal_scanner(), clock, w, body);
+  clock.advance(from_ms(30));
   std::vector<float> ra(1081), rb(1081);
   LaserScan sa, sb;
   sa.ranges = ra;
@@ -101,13 +102,31 @@ TEST(SimLaserScanner, SameSeedSameNoise) {
   EXPECT_EQ(ra, rb);
 }
 
+TEST(SimLaserScanner, SwitchedOnLateStartsWithTheCurrentScan) {
+  core::Arena arena("t");
+  SimWorld w;
+  make_room(arena, w);
+  SimClock clock(core::from_seconds(1000.0));  // a host clock's uptime
+  SimBody body;
+  SimLaserScanner s(horizontal_scanner(), clock, w, body);
+  std::vector<float> r(1081);
+  LaserScan scan;
+  scan.ranges = r;
+  EXPECT_EQ(s.read_scan(scan).code(), core::StatusCode::kNoData);
+  clock.advance(from_ms(25));
+  ASSERT_TRUE(s.read_scan(scan).is_ok());
+  EXPECT_EQ(scan.stamp, core::from_seconds(1000.0));
+  EXPECT_EQ(s.skipped_scans(), 0U);
+}
+
 TEST(SimLaserScanner, TooSmallBufferIsRefused) {
   core::Arena arena("t");
   SimWorld w;
   make_room(arena, w);
-  SimClock clock(from_ms(30));
+  SimClock clock;
   SimBody body;
   SimLaserScanner s(horizontal_scanner(), clock, w, body);
+  clock.advance(from_ms(30));
   std::vector<float> r(10);
   LaserScan scan;
   scan.ranges = r;

@@ -18,7 +18,14 @@ double noisy(core::Rng& rng, const RangeNoise& n, double r) {
 
 SimLaserScanner::SimLaserScanner(const SimScannerConfig& cfg, const Clock& clock,
                                  const SimWorld& world, const SimBody& body)
-    : cfg_(cfg), clock_(clock), world_(world), body_(body), rng_(cfg.seed) {}
+    : cfg_(cfg),
+      clock_(clock),
+      world_(world),
+      body_(body),
+      rng_(cfg.seed),
+      // The scanner is switched on now: with a clock that did not start at zero (the host
+      // clock) its first scan is the one that begins now.
+      next_index_(clock.now() / cfg.info.scan_period) {}
 
 core::Status SimLaserScanner::read_scan(LaserScan& scan) {
   const LaserScannerInfo& in = cfg_.info;
@@ -63,6 +70,7 @@ SimSpinningLidar::SimSpinningLidar(const SimSpinningLidarConfig& cfg, const Cloc
   info_.rpm = cfg.rate_hz * 60.0F;
   info_.range_min = cfg.range_min;
   info_.range_max = cfg.range_max;
+  next_firing_ = clock.now() / firing_period_;
 }
 
 core::Status SimSpinningLidar::read(LidarBatch& batch) {
@@ -168,6 +176,7 @@ SimImu::SimImu(const SimImuConfig& cfg, const Clock& clock, const SimBody& body)
       clock_(clock),
       body_(body),
       rng_(cfg.seed),
+      next_index_(clock.now() / static_cast<core::TimeNs>(1e9 / cfg.rate_hz)),
       period_(static_cast<core::TimeNs>(1e9 / cfg.rate_hz)) {}
 
 core::Status SimImu::read(std::span<ImuSample> out, std::size_t& count) {

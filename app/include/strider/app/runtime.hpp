@@ -24,6 +24,10 @@ struct RunHooks {
   void* ctx = nullptr;
 };
 
+// Lockstep: every rate group in the caller's thread on the simulated clock (deterministic).
+// Realtime: one thread per rate group on the host clock, the simulated devices read host time.
+enum class RunMode { kLockstep, kRealtime };
+
 struct RunOptions {
   double duration_s = 0.0;  // simulated seconds
   std::uint64_t seed = 1;
@@ -52,7 +56,7 @@ class Runtime {
   Runtime(const Runtime&) = delete;
   Runtime& operator=(const Runtime&) = delete;
 
-  [[nodiscard]] bool init(std::uint64_t seed, ErrorText& error);
+  [[nodiscard]] bool init(std::uint64_t seed, RunMode mode, ErrorText& error);
   void print_memory_table(std::FILE* out) const;
   RunSummary run(const RunOptions& options, const RunHooks* hooks = nullptr);
   [[nodiscard]] bool write_report(const std::string& path, const RunOptions& options,

@@ -113,9 +113,11 @@ class Scheduler {
   // simulated clock itself in tests that need deterministic run times).
   void run_lockstep(hal::Clock& clock, const hal::Clock& exec_clock, std::uint64_t ticks);
 
-  // Real time: one thread per group, started together after a start barrier.
+  // Real time: creates one thread per group (priority, affinity, locked memory applied); they
+  // wait until release(), the start barrier, after which all groups start on the same instant.
   [[nodiscard]] bool start_realtime(hal::Clock& clock, const RealtimeOptions& options,
                                     ErrorText& error);
+  void release(const hal::Clock& clock);
   void stop();
   [[nodiscard]] bool running() const { return running_.load(std::memory_order_acquire); }
 
