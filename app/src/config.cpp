@@ -41,8 +41,8 @@ std::string describe(const YAML::Node& n) {
 // Walks one YAML mapping, remembers which keys were read, and rejects the rest in finish().
 class Reader {
  public:
-  Reader(YAML::Node node, std::string file, std::string path)
-      : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {
+  Reader(const YAML::Node& node, std::string file, std::string path)
+      : node_(node), file_(std::move(file)), path_(std::move(path)) {
     if (!node_.IsMap()) fail_here("expected a mapping, got " + describe(node_));
   }
 

@@ -4,6 +4,7 @@
 
 #include "json_writer.hpp"
 #include "runtime_parts.hpp"
+#include "strider/core/log.hpp"
 #include "version.hpp"
 
 namespace strider::app {
@@ -11,9 +12,10 @@ namespace strider::app {
 bool Runtime::write_report(const std::string& path, const RunOptions& options,
                            const RunSummary& summary, ErrorText& error) const {
   const Parts& p = *parts_;
+  char ebuf[64];
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) {
-    error.set("cannot write %s: %s", path.c_str(), std::strerror(errno));
+    error.set("cannot write %s: %s", path.c_str(), core::errno_text(errno, ebuf, sizeof ebuf));
     return false;
   }
   JsonWriter j(f);
@@ -149,7 +151,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.finish();
   const bool ok = std::ferror(f) == 0;
   if (std::fclose(f) != 0 || !ok) {
-    error.set("cannot write %s: %s", path.c_str(), std::strerror(errno));
+    error.set("cannot write %s: %s", path.c_str(), core::errno_text(errno, ebuf, sizeof ebuf));
     return false;
   }
   return true;

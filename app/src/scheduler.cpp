@@ -26,6 +26,29 @@ Scheduler::~Scheduler() {
   stop();
 }
 
+namespace {
+
+// Every entry named, no name twice.
+template <class Spec>
+bool names_valid(std::span<const Spec> specs, const char* kind, ErrorText& error) {
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const char* name = specs[i].name;
+    if (name == nullptr || name[0] == '\0') {
+      error.set("task table: %s %zu has no name", kind, i);
+      return false;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (std::strcmp(specs[j].name, name) == 0) {
+        error.set("task table: %s name '%s' used twice", kind, name);
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 bool Scheduler::configure(TimeNs base_tick, std::span<const RateGroupSpec> groups,
                           std::span<const TaskSpec> tasks, ErrorText& error) {
   if (started_ || running()) {
@@ -45,18 +68,11 @@ bool Scheduler::configure(TimeNs base_tick, std::span<const RateGroupSpec> group
     error.set("task table: %zu tasks, expected 1..%zu", tasks.size(), kMaxTasks);
     return false;
   }
+  if (!names_valid(groups, "rate group", error) || !names_valid(tasks, "task", error)) {
+    return false;
+  }
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const RateGroupSpec& rg = groups[g];
-    if (rg.name == nullptr || rg.name[0] == '\0') {
-      error.set("task table: rate group %zu has no name", g);
-      return false;
-    }
-    for (std::size_t h = 0; h < g; ++h) {
-      if (std::strcmp(groups[h].name, rg.name) == 0) {
-        error.set("task table: rate group name '%s' used twice", rg.name);
-        return false;
-      }
-    }
     if (rg.period <= 0 || rg.period % base_tick != 0) {
       error.set(
           "task table: rate group '%s' period %lld us is not a positive multiple of the "
@@ -78,16 +94,6 @@ bool Scheduler::configure(TimeNs base_tick, std::span<const RateGroupSpec> group
   std::array<TimeNs, kMaxGroups> budget_sum{};
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     const TaskSpec& ts = tasks[t];
-    if (ts.name == nullptr || ts.name[0] == '\0') {
-      error.set("task table: task %zu has no name", t);
-      return false;
-    }
-    for (std::size_t u = 0; u < t; ++u) {
-      if (std::strcmp(tasks[u].name, ts.name) == 0) {
-        error.set("task table: task name '%s' used twice", ts.name);
-        return false;
-      }
-    }
     if (ts.fn.fn == nullptr) {
       error.set("task table: task '%s' has no function", ts.name);
       return false;
@@ -235,6 +241,7 @@ void Scheduler::run_lockstep(hal::Clock& clock, const hal::Clock& exec_clock, st
 
 void Scheduler::group_thread(std::size_t g, hal::Clock& clock, const RealtimeOptions& options) {
   const RateGroupSpec& rg = groups_[g];
+  char ebuf[64];
   if (options.sched_fifo) {
     sched_param sp{};
     sp.sched_priority = rg.priority;
@@ -243,7 +250,7 @@ void Scheduler::group_thread(std::size_t g, hal::Clock& clock, const RealtimeOpt
       core::log(core::LogLevel::kWarn,
                 "rate group '%s': SCHED_FIFO priority %d refused (%s); running with normal "
                 "scheduling, deadlines may slip",
-                rg.name, rg.priority, std::strerror(rc));
+                rg.name, rg.priority, core::errno_text(rc, ebuf, sizeof ebuf));
     }
   }
   if (rg.cpu >= 0) {
@@ -253,7 +260,7 @@ void Scheduler::group_thread(std::size_t g, hal::Clock& clock, const RealtimeOpt
     const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
     if (rc != 0) {
       core::log(core::LogLevel::kWarn, "rate group '%s': cannot pin to CPU %d (%s); unpinned",
-                rg.name, rg.cpu, std::strerror(rc));
+                rg.name, rg.cpu, core::errno_text(rc, ebuf, sizeof ebuf));
     }
   }
   // Block (futex, no spinning: a SCHED_FIFO spinner could starve the releasing thread).
@@ -277,11 +284,12 @@ bool Scheduler::start_realtime(hal::Clock& clock, const RealtimeOptions& options
     error.set("scheduler: already started");
     return false;
   }
+  char ebuf[64];
   if (options.lock_memory && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     core::log(core::LogLevel::kWarn,
               "mlockall failed (%s): memory may be paged out; run as root or raise "
               "RLIMIT_MEMLOCK (ulimit -l)",
-              std::strerror(errno));
+              core::errno_text(errno, ebuf, sizeof ebuf));
   }
   stop_.store(false);
   go_.store(false);

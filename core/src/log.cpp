@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 
 namespace strider::core {
 
@@ -34,6 +35,11 @@ void vlog(LogLevel level, const char* fmt, va_list args) {
   // One write() per line so lines from rate-group threads do not interleave.
   ssize_t w = ::write(STDERR_FILENO, line, len);
   (void)w;
+}
+
+const char* errno_text(int err, char* buf, unsigned long size) {
+  // GNU strerror_r: returns a pointer to the text (static, or written into buf).
+  return ::strerror_r(err, buf, size);
 }
 
 void log(LogLevel level, const char* fmt, ...) {

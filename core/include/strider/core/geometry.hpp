@@ -2,6 +2,7 @@
 // Minimal fixed-size geometry shared by every layer (HAL simulation, perception, navigation).
 // Modules above the HAL may use Eigen for heavier algebra; these types keep core dependency-free.
 #include <cmath>
+#include <cstddef>
 
 namespace strider::core {
 
@@ -47,8 +48,8 @@ struct Pose3 {
   // this * other: first other, then this.
   [[nodiscard]] Pose3 compose(const Pose3& o) const {
     Pose3 p;
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      for (std::size_t j = 0; j < 3; ++j) {
         p.r[i * 3 + j] = r[i * 3] * o.r[j] + r[i * 3 + 1] * o.r[3 + j] + r[i * 3 + 2] * o.r[6 + j];
       }
     }

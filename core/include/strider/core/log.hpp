@@ -14,4 +14,7 @@ void log(LogLevel level, const char* fmt, ...);
 
 void vlog(LogLevel level, const char* fmt, va_list args);
 
+// Thread-safe strerror: the text of errno value `err`, written into `buf` if needed.
+const char* errno_text(int err, char* buf, unsigned long size);
+
 }  // namespace strider::core

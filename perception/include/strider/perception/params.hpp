@@ -1,5 +1,6 @@
 #pragma once
 // Parameters of the streaming LIDAR architecture (validated by the app's config loader).
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -10,7 +11,7 @@ struct GridExtent {
   double max[3] = {0, 0, 0};
   double voxel = 0.1;  // m
   [[nodiscard]] std::uint64_t cells(int axis) const {
-    return static_cast<std::uint64_t>((max[axis] - min[axis]) / voxel + 0.5);
+    return static_cast<std::uint64_t>(std::llround((max[axis] - min[axis]) / voxel));
   }
   [[nodiscard]] std::uint64_t total_cells() const { return cells(0) * cells(1) * cells(2); }
 };
@@ -20,7 +21,7 @@ struct PointRingParams {
   std::uint32_t points_per_scan = 1080;
   double scans_per_second = 40.0;
   [[nodiscard]] std::size_t capacity() const {
-    return static_cast<std::size_t>(seconds * scans_per_second * points_per_scan + 0.5);
+    return static_cast<std::size_t>(std::llround(seconds * scans_per_second * points_per_scan));
   }
 };
 
