@@ -87,29 +87,25 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   bool have_seed = false, quiet = false, realtime = false;
   for (int i = 0; i < argc; ++i) {
     const std::string_view a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
+    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     if (is_help(a)) {
       std::fputs(kRunUsage, out);
       return 0;
     } else if (a == "--config") {
-      const char* v = value("--config");
+      const char* v = value();
       if (v == nullptr) return usage_error(err, "run", "--config needs a file");
       config = v;
     } else if (a == "--out") {
-      const char* v = value("--out");
+      const char* v = value();
       if (v == nullptr) return usage_error(err, "run", "--out needs a folder");
       out_dir = v;
     } else if (a == "--duration") {
-      const char* v = value("--duration");
+      const char* v = value();
       if (v == nullptr || !parse_double(v, duration) || !(duration > 0.0) || duration > 1e6) {
         return usage_error(err, "run", "--duration needs a number of seconds in (0, 1e6]");
       }
     } else if (a == "--seed") {
-      const char* v = value("--seed");
+      const char* v = value();
       if (v == nullptr || !parse_u64(v, seed)) {
         return usage_error(err, "run", "--seed needs a non-negative integer");
       }

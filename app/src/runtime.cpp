@@ -14,7 +14,8 @@ namespace strider::app {
 
 namespace {
 constexpr double kDegToRad = M_PI / 180.0;
-}
+constexpr std::int64_t kImuPeriodUs = task_row("imu").period_us;  // checked at compile time
+}  // namespace
 
 Runtime::Runtime(MissionConfig config) : config_(std::move(config)) {}
 Runtime::~Runtime() = default;
@@ -140,8 +141,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   ic.rate_hz = static_cast<float>(rc.imu.rate_hz);
   ic.seed = seed * 1000 + 30;
   p.imu.emplace(ic, dev_clock, p.body);
-  if (!p.imu_task.init(p.app_arena, *p.imu, rc.imu.rate_hz,
-                       core::from_us(kTaskTable[0].period_us))) {
+  if (!p.imu_task.init(p.app_arena, *p.imu, rc.imu.rate_hz, core::from_us(kImuPeriodUs))) {
     error.set("init: imu buffers");
     return false;
   }

@@ -44,4 +44,15 @@ inline constexpr TaskRow kTaskTable[] = {
 };
 // clang-format on
 
+// The row of a task by name (the table is the one place periods are written down).
+constexpr const TaskRow& task_row(const char* name) {
+  for (const TaskRow& row : kTaskTable) {
+    const char* a = row.name;
+    const char* b = name;
+    while (*a != '\0' && *a == *b) ++a, ++b;
+    if (*a == *b) return row;
+  }
+  throw "no such task in kTaskTable";  // a compile-time error when evaluated as constexpr
+}
+
 }  // namespace strider::app
