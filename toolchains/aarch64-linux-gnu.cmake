@@ -1,7 +1,7 @@
 # Cross-compiles Strider for aarch64 Linux (Jetson Orin / Xavier / TX2 / Nano) with Debian's
 # aarch64-linux-gnu toolchain against an arm64 sysroot built by `scripts/setup --cross`.
 #   STRIDER_SYSROOT     the sysroot (default /var/cache/strider/sysroot-arm64, or $STRIDER_SYSROOT)
-#   STRIDER_TARGET_CPU  generic (armv8-a) | orin (cortex-a78ae) | xavier (carmel) |
+#   STRIDER_TARGET_CPU  generic (armv8-a) | orin (cortex-a78ae) | xavier (carmel, armv8.2-a) |
 #                       tx2 | nano (cortex-a57)
 # Tests run through qemu-aarch64 (CMAKE_CROSSCOMPILING_EMULATOR), so `ctest` works on the host.
 set(CMAKE_SYSTEM_NAME Linux)
@@ -45,7 +45,8 @@ if(STRIDER_TARGET_CPU STREQUAL "generic")
 elseif(STRIDER_TARGET_CPU STREQUAL "orin")
   set(STRIDER_TARGET_CPU_FLAGS "-mcpu=cortex-a78ae")
 elseif(STRIDER_TARGET_CPU STREQUAL "xavier")
-  set(STRIDER_TARGET_CPU_FLAGS "-mcpu=carmel")
+  # NVIDIA Carmel is an ARMv8.2-A core with FP16; GCC has no -mcpu=carmel (only LLVM does).
+  set(STRIDER_TARGET_CPU_FLAGS "-march=armv8.2-a+fp16")
 elseif(STRIDER_TARGET_CPU STREQUAL "tx2" OR STRIDER_TARGET_CPU STREQUAL "nano")
   set(STRIDER_TARGET_CPU_FLAGS "-mcpu=cortex-a57")
 else()

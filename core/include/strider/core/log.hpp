@@ -12,6 +12,9 @@ __attribute__((format(printf, 2, 3)))
 #endif
 void log(LogLevel level, const char* fmt, ...);
 
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 0)))
+#endif
 void vlog(LogLevel level, const char* fmt, va_list args);
 
 // Thread-safe strerror: the text of errno value `err`, written into `buf` if needed.
