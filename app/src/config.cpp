@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "task_table.hpp"
+
 namespace strider::app {
 
 namespace {
@@ -388,12 +390,25 @@ ParamsConfig read_params(const std::string& file) {
   {
     Reader s = top.child("scheduler");
     p.base_tick_us = s.integer("base_tick_us", 100, 1'000'000);
+    // The task table's group periods must be whole numbers of base ticks.
+    for (const GroupRow& g : kGroupTable) {
+      if (g.period_us % p.base_tick_us != 0) {
+        std::string periods;
+        for (const GroupRow& h : kGroupTable) {
+          periods += (periods.empty() ? "" : ", ") + std::string(h.name) + " " +
+                     std::to_string(h.period_us);
+        }
+        s.fail("base_tick_us", "expected a divisor of every rate-group period (" + periods +
+                                   " us), got " + std::to_string(p.base_tick_us));
+      }
+    }
     Reader rt = s.child("realtime");
     p.lock_memory = rt.boolean("lock_memory");
     p.sched_fifo = rt.boolean("sched_fifo");
     rt.finish();
     Reader g = s.child("groups");
-    for (const char* name : kGroupNames) {
+    for (const GroupRow& row : kGroupTable) {
+      const char* name = row.name;
       Reader one = g.child(name);
       GroupConfig gc;
       gc.name = name;

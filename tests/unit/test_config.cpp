@@ -125,8 +125,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "    slow:       {priority: 40, cpu: -1}     # 10 Hz: health", "",
                 "default.yaml: scheduler.groups.slow: missing key (expected a mapping)"},
         BadCase{"BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
-                "task table: rate group 'fast' period 5000 us is not a positive multiple of the "
-                "base tick 3000 us"},
+                "default.yaml: scheduler.base_tick_us: expected a divisor of every rate-group "
+                "period (fast 5000, control 20000, perception 25000, slow 100000 us), got 3000"},
         BadCase{"UnknownBackend", "robot/p3at_sim.yaml",
                 "      backend: sim\n      device: /dev/serial",
                 "      backend: hokuyo\n      device: /dev/serial",
@@ -173,7 +173,9 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_EQ(m.robot.name, "p3at-sim");
   EXPECT_TRUE(m.robot.coronal_lidar.has_value());
   EXPECT_EQ(m.robot.can.node_ids.size(), 4U);
-  EXPECT_EQ(m.params.groups.size(), std::size(kGroupNames));
+  ASSERT_EQ(m.params.groups.size(), 4U);
+  EXPECT_EQ(m.params.groups[0].name, "fast");
+  EXPECT_EQ(m.params.groups[3].name, "slow");
   // The streaming-grid defaults of the paper.
   EXPECT_EQ(m.params.streaming.static_grid.cells(0), 800U);
   EXPECT_EQ(m.params.streaming.static_grid.cells(2), 20U);

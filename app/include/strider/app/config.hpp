@@ -152,7 +152,4 @@ struct MissionConfig {
 // Throws ConfigError with the one-line message.
 MissionConfig load_mission(const std::string& path);
 
-// The rate groups the task table declares; the parameter file must configure exactly these.
-inline constexpr const char* kGroupNames[] = {"fast", "control", "perception", "slow"};
-
 }  // namespace strider::app
