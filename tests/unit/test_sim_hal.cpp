@@ -218,6 +218,7 @@ TEST(SimCan, FramesReachOtherEndpointsOnlyAndBusOffRefuses) {
   EXPECT_EQ(got.id, 0x601U);
   EXPECT_EQ(got.data[0], 0x40);
   EXPECT_EQ(got.stamp, from_ms(7));
+  EXPECT_EQ(net.frames_delivered(), 1U);
   // A receiver that does not drain loses frames, and counts them.
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(host->send(f).is_ok());
   EXPECT_EQ(drive->counters().rx_overruns, 1U);
@@ -252,6 +253,11 @@ TEST(SimGpio, EdgesAreStampedAndFailureIsReported) {
   EXPECT_FALSE(e.rising);
   EXPECT_EQ(e.stamp, from_ms(5));
   EXPECT_EQ(in.read_edge(e).code(), core::StatusCode::kNoData);
+  // Edges beyond the ring's capacity are lost and counted.
+  in.set(true);
+  in.set(false);
+  in.set(true);
+  EXPECT_EQ(in.edges_lost(), 1U);
   in.fail(true);
   bool level = false;
   EXPECT_EQ(in.read_level(level).code(), core::StatusCode::kIoError);

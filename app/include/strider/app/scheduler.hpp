@@ -128,8 +128,6 @@ class Scheduler {
   [[nodiscard]] TaskStats task_stats(std::size_t i) const;
   [[nodiscard]] GroupStats group_stats(std::size_t i) const;
   [[nodiscard]] TimeNs base_tick() const { return base_tick_; }
-  [[nodiscard]] std::uint64_t ticks_run() const { return tick_; }
-  [[nodiscard]] std::size_t bytes() const { return sizeof(*this); }
 
   // Writes the statistics table to a file descriptor without allocating (SIGUSR1 handler path).
   void print_stats(int fd) const;

@@ -20,7 +20,6 @@ class SimCanBus final : public CanBus {
   [[nodiscard]] core::Status receive(CanFrame& frame) override;
   [[nodiscard]] CanBusState state() const override;
   [[nodiscard]] CanErrorCounters counters() const override { return counters_; }
-  [[nodiscard]] std::size_t pending() const { return rx_.size(); }
 
  private:
   friend class SimCanNetwork;

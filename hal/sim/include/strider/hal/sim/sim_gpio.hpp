@@ -37,17 +37,14 @@ class SimGpioOutput final : public GpioOutput {
   [[nodiscard]] core::Status write(bool active) override {
     if (failed_) return {core::StatusCode::kIoError, "simulated GPIO line failed"};
     value_ = active;
-    ++writes_;
     return core::Status::ok();
   }
   [[nodiscard]] bool last_written() const override { return value_; }
   void fail(bool failed) { failed_ = failed; }
-  [[nodiscard]] std::uint64_t writes() const { return writes_; }
 
  private:
   bool value_ = false;
   bool failed_ = false;
-  std::uint64_t writes_ = 0;
 };
 
 }  // namespace strider::hal::sim
