@@ -8,3 +8,7 @@ strider_test(strider_unit_modules SOURCES test_modules.cpp
   LIBS strider::perception strider::nav LABELS unit)
 strider_test(strider_unit_config SOURCES test_config.cpp
   LIBS strider::app LABELS unit)
+strider_test(strider_unit_clock SOURCES test_clock_conformance.cpp
+  LIBS strider::hal_sim strider::hal_linux LABELS unit)
+strider_test(strider_unit_dependencies SOURCES test_dependencies.cpp
+  LIBS Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp PkgConfig::LIBUSB PkgConfig::LIBGPIOD LABELS unit)

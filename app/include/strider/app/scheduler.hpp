@@ -141,10 +141,12 @@ class Scheduler {
     std::atomic<std::uint64_t> cycles{0}, slips{0}, cycle_overruns{0};
     std::atomic<TimeNs> cycle_max{0}, latency_max{0};
   };
+  static constexpr int kSlipEventsLogged = 5;
   struct GroupState {
     std::array<std::uint8_t, kMaxTasks> members{};  // task indices in run order
     std::size_t member_count = 0;
     std::int64_t next_cycle = 0;
+    int slip_events = 0;  // logged so far
   };
 
   void run_cycle(std::size_t g, std::int64_t cycle, TimeNs activation, hal::Clock& clock,
