@@ -209,13 +209,13 @@ void Scheduler::run_cycle(std::size_t g, std::int64_t cycle, TimeNs activation, 
     // A slip event is logged (allocation-free), throttled per group; the counters keep counting.
     if (st.slip_events < kSlipEventsLogged) {
       ++st.slip_events;
-      core::log(core::LogLevel::kWarn,
-                "rate group '%s' slipped %lld cycle(s): cycle %lld took %.0f us of a %.0f us "
-                "period%s",
-                groups_[g].name, static_cast<long long>(missed), static_cast<long long>(cycle),
-                core::to_us(cycle_time), core::to_us(group_period),
-                st.slip_events == kSlipEventsLogged ? "; further slips are counted, not logged"
-                                                    : "");
+      core::log(
+          core::LogLevel::kWarn,
+          "rate group '%s' slipped %lld cycle(s): cycle %lld took %.0f us of a %.0f us "
+          "period%s",
+          groups_[g].name, static_cast<long long>(missed), static_cast<long long>(cycle),
+          core::to_us(cycle_time), core::to_us(group_period),
+          st.slip_events == kSlipEventsLogged ? "; further slips are counted, not logged" : "");
     }
     for (std::size_t m = 0; m < st.member_count; ++m) {
       const std::size_t t = st.members[m];
