@@ -50,8 +50,9 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   parts_ = std::make_unique<Parts>();
   Parts& p = *parts_;
   p.realtime = mode == RunMode::kRealtime;
-  if (p.realtime) p.device_clock = &p.host_clock;
-  hal::Clock& dev_clock = *p.device_clock;
+  // What the simulated devices read time from: the simulated clock in lockstep, the host
+  // clock when the rate groups run as real-time threads.
+  hal::Clock& dev_clock = p.realtime ? static_cast<hal::Clock&>(p.host_clock) : p.clock;
   const RobotConfig& rc = config_.robot;
   const WorldConfig& wc = config_.world;
 
@@ -276,6 +277,10 @@ bool poll_signals(const RunOptions& options, const Scheduler& scheduler) {
   return options.stop_request != nullptr && *options.stop_request != 0;
 }
 
+void call_hook(const RunHooks* hooks, void (*RunHooks::*which)(void*)) {
+  if (hooks != nullptr && hooks->*which != nullptr) (hooks->*which)(hooks->ctx);
+}
+
 }  // namespace
 
 RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
@@ -296,7 +301,7 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   }
   // Start barrier: from here on the arenas refuse every request.
   for (core::Arena* a : p.arenas) a->seal();
-  if (hooks != nullptr && hooks->on_start != nullptr) hooks->on_start(hooks->ctx);
+  call_hook(hooks, &RunHooks::on_start);
   const core::TimeNs wall0 = p.host_clock.now();
   core::TimeNs next_progress = progress_period;
 
@@ -317,10 +322,11 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
       }
     }
     // End of the steady state; joining the threads (teardown) frees their thread state.
-    if (hooks != nullptr && hooks->on_stop != nullptr) hooks->on_stop(hooks->ctx);
+    call_hook(hooks, &RunHooks::on_stop);
     p.scheduler.stop();
-    summary.sim_time_s = core::to_seconds(p.host_clock.now() - wall0);
-    summary.ticks = static_cast<std::uint64_t>((p.host_clock.now() - wall0) / tick);
+    const core::TimeNs ran = p.host_clock.now() - wall0;
+    summary.sim_time_s = core::to_seconds(ran);
+    summary.ticks = static_cast<std::uint64_t>(ran / tick);
   } else {
     const auto total_ticks = static_cast<std::uint64_t>(duration / tick);
     const std::uint64_t ticks_per_slice = std::max<std::uint64_t>(1, core::kNsPerS / tick / 10);
@@ -340,7 +346,7 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
                        core::to_seconds(p.host_clock.now() - wall0));
       }
     }
-    if (hooks != nullptr && hooks->on_stop != nullptr) hooks->on_stop(hooks->ctx);
+    call_hook(hooks, &RunHooks::on_stop);
     summary.ticks = done;
     summary.sim_time_s = core::to_seconds(static_cast<core::TimeNs>(done) * tick);
   }

@@ -27,10 +27,7 @@ struct Runtime::Parts {
   hal::linux_backend::LinuxClock host_clock;
   hal::sim::SimWorld world;
   hal::sim::SimBody body;
-  // What the simulated devices read time from: the simulated clock in lockstep, the host
-  // clock when the rate groups run as real-time threads.
-  hal::Clock* device_clock = &clock;
-  bool realtime = false;
+  bool realtime = false;  // rate-group threads on the host clock instead of lockstep
   std::optional<hal::sim::SimCanNetwork> can_net;
   hal::sim::SimCanBus* can = nullptr;
   std::optional<hal::sim::SimLaserScanner> coronal;

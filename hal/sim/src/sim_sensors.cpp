@@ -116,7 +116,13 @@ core::Status SimSpinningLidar::read(LidarBatch& batch) {
 
 SimRgbdCamera::SimRgbdCamera(const SimRgbdConfig& cfg, const Clock& clock, const SimWorld& world,
                              const SimBody& body)
-    : cfg_(cfg), clock_(clock), world_(world), body_(body), rng_(cfg.seed) {}
+    : cfg_(cfg),
+      clock_(clock),
+      world_(world),
+      body_(body),
+      rng_(cfg.seed),
+      period_(static_cast<core::TimeNs>(1e9 / cfg.rate_hz)),
+      next_index_(clock.now() / period_) {}
 
 bool SimRgbdCamera::init(core::Arena& arena) {
   const CameraIntrinsics& k = cfg_.intrinsics;
@@ -143,8 +149,7 @@ core::Status SimRgbdCamera::read_frame(RgbdFrame& frame) {
   if (frame.color.size() < pixels * 3 || frame.depth.size() < pixels) {
     return {core::StatusCode::kInvalidArgument, "frame buffers smaller than the camera image"};
   }
-  const auto period = static_cast<core::TimeNs>(1e9 / cfg_.rate_hz);
-  const std::int64_t complete = clock_.now() / period;
+  const std::int64_t complete = clock_.now() / period_;
   if (complete <= next_index_) return core::Status::no_data();
   next_index_ = complete;
 
@@ -166,7 +171,7 @@ core::Status SimRgbdCamera::read_frame(RgbdFrame& frame) {
     frame.depth[i] = depth;
     frame.color[3 * i] = frame.color[3 * i + 1] = frame.color[3 * i + 2] = shade;
   }
-  frame.color_stamp = frame.depth_stamp = (complete - 1) * period;
+  frame.color_stamp = frame.depth_stamp = (complete - 1) * period_;
   frame.sequence = sequence_++;
   return core::Status::ok();
 }
@@ -176,8 +181,8 @@ SimImu::SimImu(const SimImuConfig& cfg, const Clock& clock, const SimBody& body)
       clock_(clock),
       body_(body),
       rng_(cfg.seed),
-      next_index_(clock.now() / static_cast<core::TimeNs>(1e9 / cfg.rate_hz)),
-      period_(static_cast<core::TimeNs>(1e9 / cfg.rate_hz)) {}
+      period_(static_cast<core::TimeNs>(1e9 / cfg.rate_hz)),
+      next_index_(clock.now() / period_) {}
 
 core::Status SimImu::read(std::span<ImuSample> out, std::size_t& count) {
   count = 0;

@@ -109,7 +109,8 @@ class SimRgbdCamera final : public RgbdCamera {
   core::Rng rng_;
   core::FixedVector<core::Vec3> rays_;  // unit ray per pixel, camera body frame
   core::FixedVector<float> axis_cos_;   // cosine between the ray and the optical axis
-  std::int64_t next_index_ = 0;
+  core::TimeNs period_;
+  std::int64_t next_index_;  // frame k is exposed at k * period_
   std::uint32_t sequence_ = 0;
 };
 
@@ -130,8 +131,8 @@ class SimImu final : public Imu {
   const Clock& clock_;
   const SimBody& body_;
   core::Rng rng_;
-  std::int64_t next_index_ = 0;
-  core::TimeNs period_ = 0;
+  core::TimeNs period_;
+  std::int64_t next_index_;  // sample k is taken at k * period_
 };
 
 }  // namespace strider::hal::sim
