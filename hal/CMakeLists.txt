@@ -4,5 +4,6 @@ add_library(strider::hal ALIAS strider_hal)
 target_include_directories(strider_hal INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(strider_hal INTERFACE strider::core)
 
+add_subdirectory(canopen)
 add_subdirectory(sim)
 add_subdirectory(linux)

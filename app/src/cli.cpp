@@ -7,7 +7,13 @@
 #include <string>
 #include <string_view>
 
+#include <yaml-cpp/yaml.h>
+
+#include <stdexcept>
+#include <vector>
+
 #include "strider/app/config.hpp"
+#include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
 #include "version.hpp"
 
@@ -26,16 +32,19 @@ constexpr const char* kUsage =
     "`strider <command> --help` describes each command.\n";
 
 constexpr const char* kRunUsage =
-    "usage: strider run --config MISSION.yaml --out DIR [--duration SECONDS] [--seed N]\n"
-    "                   [--realtime] [--quiet]\n"
+    "usage: strider run --config MISSION.yaml --out DIR [--world WORLD.yaml]\n"
+    "                   [--duration SECONDS] [--seed N] [--realtime] [--quiet]\n"
     "\n"
     "Loads the mission and the robot, parameter and world files it names (every key is\n"
-    "validated; a bad file stops start-up with exit code 2), prints the memory table, runs the\n"
-    "static scheduler and writes DIR/report.json (see docs/report.md).\n"
+    "validated; a bad file stops start-up with exit code 2), prints the memory table, drives\n"
+    "the simulated robot along the world's route with the static scheduler and writes\n"
+    "DIR/report.json and DIR/map.png (see docs/report.md).\n"
     "\n"
     "  --config FILE      mission file, e.g. config/missions/office.yaml\n"
     "  --out DIR          output folder, created if missing\n"
-    "  --duration SECONDS simulated time to run (default: the mission's duration)\n"
+    "  --world FILE       run in this world instead of the mission's (docs/worlds.md)\n"
+    "  --duration SECONDS simulated time at most (default: the mission's duration); the run\n"
+    "                     ends earlier when the route is done\n"
     "  --seed N           random seed; the same seed gives a bit-identical run (default: the\n"
     "                     mission's seed)\n"
     "  --realtime         run the rate groups as real-time threads on the host clock\n"
@@ -48,9 +57,12 @@ constexpr const char* kRunUsage =
 constexpr const char* kEvalUsage =
     "usage: strider eval --world WORLD.yaml --report REPORT.json\n"
     "\n"
-    "Prints door and stair precision / recall against the world's ground truth. The matcher\n"
-    "comes with the simulation HAL (worlds with doors and stairs, detections in the report);\n"
-    "this build does not have it yet and exits with code 1.\n";
+    "Prints one line per class, doors then stairs:\n"
+    "  doors precision=P recall=R tp=.. fp=.. fn=..\n"
+    "A door detection matches an unmatched door whose centre is within 0.6 m, a stair\n"
+    "detection an unmatched flight whose footprint grown by 0.5 m holds it; ground truth\n"
+    "counts only where the report's true trajectory passed within 4 m. Recesses are never\n"
+    "ground truth. Exit code 2 when a file cannot be read.\n";
 
 constexpr const char* kVersionUsage =
     "usage: strider version\n\nPrints version, git revision, build type and target.\n";
@@ -81,7 +93,7 @@ bool parse_u64(const char* s, std::uint64_t& out) {
 
 int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
             const CliSignals& signals) {
-  std::string config, out_dir;
+  std::string config, out_dir, world;
   double duration = -1.0;
   std::uint64_t seed = 0;
   bool have_seed = false, quiet = false, realtime = false;
@@ -99,6 +111,10 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
       const char* v = value();
       if (v == nullptr) return usage_error(err, "run", "--out needs a folder");
       out_dir = v;
+    } else if (a == "--world") {
+      const char* v = value();
+      if (v == nullptr) return usage_error(err, "run", "--world needs a file");
+      world = v;
     } else if (a == "--duration") {
       const char* v = value();
       if (v == nullptr || !parse_double(v, duration) || !(duration > 0.0) || duration > 1e6) {
@@ -123,7 +139,7 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
 
   MissionConfig mission;
   try {
-    mission = load_mission(config);
+    mission = load_mission(config, world);
   } catch (const ConfigError& e) {
     std::fprintf(err, "strider: config error: %s\n", e.what());
     return 2;
@@ -157,10 +173,17 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
     std::fprintf(err, "strider: %s\n", error.text);
     return 1;
   }
-  std::fprintf(out, "strider: ran %.1f s simulated in %.2f s (real-time factor %.1f)%s\n",
+  const std::string map = (std::filesystem::path(out_dir) / "map.png").string();
+  if (!runtime.write_map(map, error)) {
+    std::fprintf(err, "strider: %s\n", error.text);
+    return 1;
+  }
+  std::fprintf(out, "strider: ran %.1f s simulated in %.2f s (real-time factor %.1f)%s%s\n",
                summary.sim_time_s, summary.wall_time_s, summary.realtime_factor,
+               summary.route_done ? ", route done" : ", route not finished",
                summary.stopped_early ? ", stopped early" : "");
   std::fprintf(out, "strider: report: %s\n", report.c_str());
+  std::fprintf(out, "strider: map: %s\n", map.c_str());
   return 0;
 }
 
@@ -175,16 +198,68 @@ int cmd_version(int argc, const char* const* argv, std::FILE* out, std::FILE* er
   return 0;
 }
 
-int cmd_eval(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
-  if (argc > 0 && is_help(argv[0])) {
-    std::fputs(kEvalUsage, out);
-    return 0;
+std::vector<Detection> read_detections(const YAML::Node& list, const char* size_key) {
+  std::vector<Detection> out;
+  if (!list || !list.IsSequence()) throw std::runtime_error("detections list missing");
+  for (const YAML::Node& d : list) {
+    Detection det;
+    det.x = d["x"].as<double>();
+    det.y = d["y"].as<double>();
+    det.yaw = d["yaw"].as<double>();
+    det.size = d[size_key].as<double>();
+    det.score = d["score"].as<double>();
+    out.push_back(det);
   }
-  std::fputs(
-      "strider eval: not available in this build: the detection matcher comes with the "
-      "simulation HAL (worlds with doors and stairs)\n",
-      err);
-  return 1;
+  return out;
+}
+
+int cmd_eval(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
+  std::string world_file, report_file;
+  for (int i = 0; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    if (is_help(a)) {
+      std::fputs(kEvalUsage, out);
+      return 0;
+    }
+    if ((a == "--world" || a == "--report") && i + 1 < argc) {
+      (a == "--world" ? world_file : report_file) = argv[++i];
+    } else {
+      return usage_error(err, "eval", "unknown or incomplete option '" + std::string(a) + "'");
+    }
+  }
+  if (world_file.empty() || report_file.empty()) {
+    return usage_error(err, "eval", "--world WORLD.yaml and --report REPORT.json are required");
+  }
+  WorldConfig world;
+  try {
+    world = load_world(world_file);
+  } catch (const ConfigError& e) {
+    std::fprintf(err, "strider eval: %s\n", e.what());
+    return 2;
+  }
+  std::vector<XY> trajectory;
+  std::vector<Detection> doors, stairs;
+  try {
+    const YAML::Node r = YAML::LoadFile(report_file);  // JSON is YAML
+    const YAML::Node t = r["trajectory"];
+    if (!t || !t.IsSequence()) throw std::runtime_error("trajectory missing");
+    for (const YAML::Node& p : t) trajectory.push_back({p[0].as<double>(), p[1].as<double>()});
+    doors = read_detections(r["detections"]["doors"], "width");
+    stairs = read_detections(r["detections"]["stairs"], "steps");
+  } catch (const std::exception& e) {
+    std::fprintf(err, "strider eval: %s: not a Strider report (%s)\n", report_file.c_str(),
+                 e.what());
+    return 2;
+  }
+  const EvalResult res = evaluate(world.spec, trajectory, std::move(doors), std::move(stairs));
+  const ClassScore* classes[2] = {&res.doors, &res.stairs};
+  const char* names[2] = {"doors", "stairs"};
+  for (int c = 0; c < 2; ++c) {
+    const ClassScore& s = *classes[c];
+    std::fprintf(out, "%s precision=%.3f recall=%.3f tp=%zu fp=%zu fn=%zu\n", names[c],
+                 s.precision(), s.recall(), s.tp, s.fp, s.fn);
+  }
+  return 0;
 }
 
 }  // namespace

@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "strider/core/arena.hpp"
+#include "strider/hal/sim/sim_world.hpp"
 #include "task_table.hpp"
 
 namespace strider::app {
@@ -265,6 +267,12 @@ RobotConfig read_robot(const std::string& file) {
     rc.base.track_width = b.number("track_width", 0.05, 5.0);
     rc.base.wheel_radius = b.number("wheel_radius", 0.01, 2.0);
     rc.base.skid_multiplier = b.number("skid_multiplier", 1.0, 5.0);
+    {
+      Reader fp = b.child("footprint");
+      rc.base.length = fp.number("length", 0.05, 10.0);
+      rc.base.width = fp.number("width", 0.05, 10.0);
+      fp.finish();
+    }
     auto& l = rc.base.limits;
     l.max_linear = b.number("max_speed", 0.01, 5.0);
     l.max_angular = b.number("max_yaw_rate", 0.01, 10.0);
@@ -331,21 +339,64 @@ RobotConfig read_robot(const std::string& file) {
     Reader c = r.child("can");
     rc.can.backend = read_backend(c);
     rc.can.interface_name = c.string("interface");
-    const YAML::Node ids = c.sequence("node_ids", 1, 16);
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      int v = 0;
-      if (!ids[i].IsScalar() || !YAML::convert<int>::decode(ids[i], v) || v < 1 || v > 127) {
-        c.fail("node_ids[" + std::to_string(i) + "]",
-               "expected a CANopen node id in [1, 127], got " + describe(ids[i]));
-      }
-      if (std::find(rc.can.node_ids.begin(), rc.can.node_ids.end(), v) != rc.can.node_ids.end()) {
-        c.fail("node_ids[" + std::to_string(i) + "]",
-               "node id " + std::to_string(v) + " used twice");
-      }
-      rc.can.node_ids.push_back(static_cast<std::uint8_t>(v));
-    }
     rc.can.rx_queue = static_cast<std::uint32_t>(c.integer("rx_queue", 16, 65536));
     c.finish();
+  }
+
+  {
+    Reader d = r.child("drives");
+    DrivesConfig& dc = rc.drives;
+    dc.protocol = d.choice("protocol", {"cia402"});
+    dc.mode =
+        d.choice("mode", {"profile_velocity", "cyclic_velocity"}) == std::string("profile_velocity")
+            ? std::int8_t{3}
+            : std::int8_t{9};
+    std::vector<std::uint8_t> all;
+    for (const char* side : {"left", "right"}) {
+      const YAML::Node ids = d.sequence(side, 1, 4);
+      auto& out = std::string(side) == "left" ? dc.left : dc.right;
+      for (std::size_t i = 0; i < ids.size(); ++i) {
+        int v = 0;
+        const std::string key = std::string(side) + "[" + std::to_string(i) + "]";
+        if (!ids[i].IsScalar() || !YAML::convert<int>::decode(ids[i], v) || v < 1 || v > 127) {
+          d.fail(key, "expected a CANopen node id in [1, 127], got " + describe(ids[i]));
+        }
+        if (std::find(all.begin(), all.end(), v) != all.end()) {
+          d.fail(key, "node id " + std::to_string(v) + " used twice");
+        }
+        all.push_back(static_cast<std::uint8_t>(v));
+        out.push_back(static_cast<std::uint8_t>(v));
+      }
+    }
+    dc.gear_ratio = d.number("gear_ratio", 0.01, 1000.0);
+    dc.encoder_counts_per_rev = d.number("encoder_counts_per_rev", 1.0, 1e7);
+    dc.invert_right = d.boolean("invert_right");
+    dc.host_node_id = static_cast<std::uint8_t>(d.integer("host_node_id", 1, 127));
+    if (std::find(all.begin(), all.end(), dc.host_node_id) != all.end()) {
+      d.fail("host_node_id",
+             "expected a node id no drive uses, got " + std::to_string(dc.host_node_id));
+    }
+    dc.heartbeat_period_s = d.number("heartbeat_period", 0.01, 10.0);
+    dc.heartbeat_timeout_s = d.number("heartbeat_timeout", 0.02, 30.0);
+    if (dc.heartbeat_timeout_s <= dc.heartbeat_period_s) {
+      d.fail("heartbeat_timeout",
+             "expected more than heartbeat_period (" + fmt_num(dc.heartbeat_period_s) + " s)");
+    }
+    dc.transition_timeout_s = d.number("transition_timeout", 0.01, 10.0);
+    d.finish();
+  }
+
+  {
+    Reader sm = r.child("sim");
+    rc.sim.drive_time_constant = sm.number("drive_time_constant", 0.001, 5.0);
+    rc.sim.collision_height = sm.number("collision_height", 0.05, 5.0);
+    Reader od = sm.child("odometry");
+    rc.sim.odometry_scale_error = od.number("scale_error", -0.5, 0.5);
+    rc.sim.odometry_yaw_drift = od.number("yaw_drift", 0.0, 1.0);
+    rc.sim.pose_xy_noise = od.number("xy_noise", 0.0, 1.0);
+    rc.sim.pose_yaw_noise = od.number("yaw_noise", 0.0, 1.0);
+    od.finish();
+    sm.finish();
   }
 
   {
@@ -456,32 +507,92 @@ std::array<double, 2> read_xy(const Reader& r, const YAML::Node& n, const std::s
   return {x, y};
 }
 
+// A list of mappings, each handed to fn(Reader&, index); every key of each is checked.
+template <typename Fn>
+void each(Reader& parent, const char* key, std::size_t max_len, Fn fn) {
+  if (!parent.has(key)) {
+    parent.mark(key);
+    return;
+  }
+  const YAML::Node seq = parent.sequence(key, 0, max_len);
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    Reader r = parent.element(seq, key, i);
+    fn(r, i);
+    r.finish();
+  }
+}
+
+constexpr double kWorldMax = 1e4;  // m, coordinates
+constexpr double kTwoPi = 2.0 * M_PI;
+
 WorldConfig read_world(const std::string& file) {
   Reader top(load_file(file), file, "");
   WorldConfig w;
+  hal::sim::WorldSpec& ws = w.spec;
   w.file = file;
-  w.name = top.string("name");
-  w.ceiling = top.number_or("ceiling", -1.0, 0.5, 100.0);
-  const YAML::Node walls = top.sequence("walls", 1, 4096);
-  for (std::size_t i = 0; i < walls.size(); ++i) {
-    Reader wr = top.element(walls, "walls", i);
-    const auto a = wr.numbers<2>("a", -1e4, 1e4);
-    const auto b = wr.numbers<2>("b", -1e4, 1e4);
-    WallConfig wc{{a[0], a[1]},
-                  {b[0], b[1]},
-                  wr.number("height", 0.05, 100.0),
-                  wr.number("thickness", 0.01, 5.0)};
+  ws.name = top.string("name");
+  ws.ceiling = top.number_or("ceiling", -1.0, 0.5, 100.0);
+  each(top, "walls", 4096, [&](Reader& r, std::size_t) {
+    hal::sim::WallSpec wall;
+    const auto a = r.numbers<2>("a", -kWorldMax, kWorldMax);
+    const auto b = r.numbers<2>("b", -kWorldMax, kWorldMax);
+    std::copy(a.begin(), a.end(), wall.a);
+    std::copy(b.begin(), b.end(), wall.b);
+    wall.height = r.number("height", 0.05, 100.0);
+    wall.thickness = r.number("thickness", 0.01, 5.0);
     if (std::hypot(b[0] - a[0], b[1] - a[1]) < 1e-3)
-      wr.fail("b", "expected a point distinct from a");
-    wr.finish();
-    w.walls.push_back(wc);
-  }
+      r.fail("b", "expected a point distinct from a");
+    ws.walls.push_back(wall);
+  });
+  if (ws.walls.empty()) top.fail("walls", "expected at least one wall");
+  each(top, "doors", 4096, [&](Reader& r, std::size_t) {
+    hal::sim::DoorSpec d;
+    const auto c = r.numbers<2>("center", -kWorldMax, kWorldMax);
+    std::copy(c.begin(), c.end(), d.center);
+    d.yaw = r.number("yaw", -kTwoPi, kTwoPi);
+    d.width = r.number("width", 0.3, 20.0);
+    d.height = r.number("height", 0.5, 100.0);
+    ws.doors.push_back(d);
+  });
+  each(top, "recesses", 4096, [&](Reader& r, std::size_t) {
+    hal::sim::RecessSpec d;
+    const auto c = r.numbers<2>("center", -kWorldMax, kWorldMax);
+    std::copy(c.begin(), c.end(), d.center);
+    d.yaw = r.number("yaw", -kTwoPi, kTwoPi);
+    d.width = r.number("width", 0.1, 20.0);
+    d.depth = r.number("depth", 0.01, 2.0);
+    d.height = r.number("height", 0.1, 100.0);
+    ws.recesses.push_back(d);
+  });
+  each(top, "stairs", 256, [&](Reader& r, std::size_t) {
+    hal::sim::StairSpec st;
+    const auto b = r.numbers<2>("base", -kWorldMax, kWorldMax);
+    std::copy(b.begin(), b.end(), st.base);
+    st.yaw = r.number("yaw", -kTwoPi, kTwoPi);
+    st.steps = static_cast<int>(r.integer("steps", 1, 100));
+    st.rise = r.number("rise", 0.01, 1.0);
+    st.run = r.number("run", 0.05, 2.0);
+    st.width = r.number("width", 0.2, 20.0);
+    ws.stairs.push_back(st);
+  });
+  each(top, "boxes", 4096, [&](Reader& r, std::size_t) {
+    hal::sim::BoxSpec bx;
+    const auto c = r.numbers<3>("center", -kWorldMax, kWorldMax);
+    const auto sz = r.numbers<3>("size", 0.01, 1000.0);
+    std::copy(c.begin(), c.end(), bx.center);
+    std::copy(sz.begin(), sz.end(), bx.size);
+    bx.yaw = r.number("yaw", -kTwoPi, kTwoPi);
+    if (bx.center[2] - 0.5 * bx.size[2] < -1e-9) {
+      r.fail("center", "expected a box standing on or above the floor (center z >= size z / 2)");
+    }
+    ws.boxes.push_back(bx);
+  });
   Reader robot = top.child("robot");
   {
     Reader s = robot.child("start");
-    w.start.x = s.number("x", -1e4, 1e4);
-    w.start.y = s.number("y", -1e4, 1e4);
-    w.start.yaw = s.number("yaw", -2.0 * M_PI, 2.0 * M_PI);
+    w.start.x = s.number("x", -kWorldMax, kWorldMax);
+    w.start.y = s.number("y", -kWorldMax, kWorldMax);
+    w.start.yaw = s.number("yaw", -kTwoPi, kTwoPi);
     s.finish();
   }
   for (const char* key : {"route", "goals"}) {
@@ -497,12 +608,89 @@ WorldConfig read_world(const std::string& file) {
   }
   robot.finish();
   top.finish();
+  const hal::sim::SpecError e = hal::sim::validate(ws);
+  if (!e.ok()) throw ConfigError(file + ": " + e.key + ": " + e.what);
   return w;
+}
+
+FaultConfig read_fault(Reader& r, const RobotConfig& robot) {
+  FaultConfig f;
+  const std::string kind =
+      r.choice("kind", {"sensor_dropout", "nan_ranges", "pose_jump", "can_bus_off",
+                        "heartbeat_loss", "estop_press", "estop_release"});
+  f.at = r.number("at", 0.0, 1e6);
+  auto sensor = [&](bool ranges_only) {
+    std::vector<const char*> names;
+    if (robot.coronal_lidar) names.push_back("coronal_lidar");
+    if (robot.horizontal_lidar) names.push_back("horizontal_lidar");
+    if (robot.spinning_lidar) names.push_back("spinning_lidar");
+    if (!ranges_only && robot.rgbd) names.push_back("rgbd");
+    if (!ranges_only) names.push_back("imu");
+    const std::string v = r.has("sensor") ? r.string("sensor") : (r.mark("sensor"), std::string());
+    std::string list;
+    for (const char* n : names) {
+      if (v == n) return v;
+      list += (list.empty() ? "" : ", ") + std::string(n);
+    }
+    r.fail("sensor", "expected one of the robot's " + std::string(ranges_only ? "range " : "") +
+                         "sensors: " + list + ", got '" + v + "'");
+  };
+  if (kind == "sensor_dropout" || kind == "nan_ranges") {
+    f.kind = kind == "sensor_dropout" ? FaultKind::kSensorDropout : FaultKind::kNanRanges;
+    f.sensor = sensor(f.kind == FaultKind::kNanRanges);
+    f.duration = r.number("duration", 0.001, 1e5);
+  } else if (kind == "pose_jump") {
+    f.kind = FaultKind::kPoseJump;
+    const auto j = r.numbers<3>("jump", -100.0, 100.0);
+    std::copy(j.begin(), j.end(), f.jump);
+  } else if (kind == "can_bus_off") {
+    f.kind = FaultKind::kCanBusOff;
+    f.duration = r.number("duration", 0.001, 1e5);
+  } else if (kind == "heartbeat_loss") {
+    f.kind = FaultKind::kHeartbeatLoss;
+    const auto node = r.integer("node", 1, 127);
+    const auto& l = robot.drives.left;
+    const auto& rr = robot.drives.right;
+    if (std::find(l.begin(), l.end(), node) == l.end() &&
+        std::find(rr.begin(), rr.end(), node) == rr.end()) {
+      r.fail("node",
+             "expected the node id of one of the robot's drives, got " + std::to_string(node));
+    }
+    f.node = static_cast<std::uint8_t>(node);
+    f.duration = r.number("duration", 0.001, 1e5);
+  } else {
+    f.kind = kind == "estop_press" ? FaultKind::kEstopPress : FaultKind::kEstopRelease;
+  }
+  return f;
 }
 
 }  // namespace
 
-MissionConfig load_mission(const std::string& path) {
+const char* fault_name(FaultKind k) {
+  switch (k) {
+    case FaultKind::kSensorDropout:
+      return "sensor_dropout";
+    case FaultKind::kNanRanges:
+      return "nan_ranges";
+    case FaultKind::kPoseJump:
+      return "pose_jump";
+    case FaultKind::kCanBusOff:
+      return "can_bus_off";
+    case FaultKind::kHeartbeatLoss:
+      return "heartbeat_loss";
+    case FaultKind::kEstopPress:
+      return "estop_press";
+    case FaultKind::kEstopRelease:
+      return "estop_release";
+  }
+  return "?";
+}
+
+WorldConfig load_world(const std::string& path) {
+  return read_world(path);
+}
+
+MissionConfig load_mission(const std::string& path, const std::string& world_override) {
   Reader top(load_file(path), path, "");
   Reader m = top.child("mission");
   top.finish();
@@ -511,14 +699,41 @@ MissionConfig load_mission(const std::string& path) {
   mc.name = m.string("name");
   const std::string robot = resolve(path, m.string("robot"));
   const std::string params = resolve(path, m.string("parameters"));
-  const std::string world = resolve(path, m.string("world"));
+  const std::string world_key = resolve(path, m.string("world"));
+  const std::string world = world_override.empty() ? world_key : world_override;
   mc.duration_s = m.number("duration", 0.01, 1e6);
   mc.seed =
       static_cast<std::uint64_t>(m.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
-  m.finish();
+  mc.speed = m.number("speed", 0.01, 5.0);
   mc.robot = read_robot(robot);
+  if (mc.speed > mc.robot.base.limits.max_linear) {
+    m.fail("speed", "expected at most the robot's max_speed (" +
+                        fmt_num(mc.robot.base.limits.max_linear) + " m/s), got " +
+                        fmt_num(mc.speed));
+  }
+  each(m, "faults", 1000,
+       [&](Reader& r, std::size_t) { mc.faults.push_back(read_fault(r, mc.robot)); });
+  m.finish();
   mc.params = read_params(params);
   mc.world = read_world(world);
+
+  // The robot must start clear of the world's solids.
+  core::Arena arena("config");
+  hal::sim::SimWorld sim;
+  if (!sim.init(arena, mc.world.spec)) throw ConfigError(world + ": cannot build the world");
+  std::size_t hit = 0;
+  const core::Pose2& s = mc.world.start;
+  if (sim.collides({s.x, s.y, s.yaw, 0.5 * mc.robot.base.length, 0.5 * mc.robot.base.width},
+                   mc.robot.sim.collision_height, &hit)) {
+    const hal::sim::Solid& so = sim.solid(hit);
+    const char* what = so.kind == hal::sim::Surface::kStair    ? "stairs"
+                       : so.kind == hal::sim::Surface::kBox    ? "boxes"
+                       : so.kind == hal::sim::Surface::kRecess ? "recesses"
+                                                               : "walls";
+    throw ConfigError(world + ": robot.start: expected a start pose where the robot's footprint (" +
+                      fmt_num(mc.robot.base.length) + " x " + fmt_num(mc.robot.base.width) +
+                      " m) is clear, it overlaps " + what + "[" + std::to_string(so.item) + "]");
+  }
   return mc;
 }
 

@@ -44,6 +44,20 @@ class JsonWriter {
   }
   void field(const char* key, int v) { field(key, static_cast<std::int64_t>(v)); }
   void field(const char* key, unsigned v) { field(key, static_cast<std::uint64_t>(v)); }
+  // A short list of numbers on one line, e.g. a pose [x, y, yaw].
+  void numbers(const double* v, std::size_t n) {
+    prefix(nullptr);
+    std::fputc('[', out_);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) std::fputs(", ", out_);
+      if (std::isfinite(v[i])) {
+        std::fprintf(out_, "%.4f", v[i]);
+      } else {
+        std::fputs("null", out_);
+      }
+    }
+    std::fputc(']', out_);
+  }
   void finish() { std::fputc('\n', out_); }
 
  private:

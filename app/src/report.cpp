@@ -1,6 +1,8 @@
 // The run report, DIR/report.json (documented in docs/report.md).
 #include <cerrno>
+#include <cmath>
 #include <cstring>
+#include <string>
 
 #include "json_writer.hpp"
 #include "runtime_parts.hpp"
@@ -8,6 +10,137 @@
 #include "version.hpp"
 
 namespace strider::app {
+
+namespace {
+
+constexpr double kGoalTolerance = 0.5;  // m: a goal is reached when the true path passes this close
+
+const char* surface_name(hal::sim::Surface k) {
+  switch (k) {
+    case hal::sim::Surface::kWall:
+    case hal::sim::Surface::kDoorFrame:
+      return "wall";
+    case hal::sim::Surface::kRecess:
+      return "recess";
+    case hal::sim::Surface::kStair:
+      return "stairs";
+    case hal::sim::Surface::kBox:
+      return "box";
+    default:
+      return "other";
+  }
+}
+
+using Parts = Runtime::Parts;
+
+double seconds(const Parts& p, core::TimeNs t) {
+  return core::to_seconds(t - p.mission_t0);
+}
+
+// The first event of `kind` at or after `from` (raw device time) matching `pred`, or nullptr.
+template <typename Pred>
+const Event* first_event(const EventLog& log, EventKind kind, core::TimeNs from, Pred pred) {
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const Event& e = log[i];
+    if (e.kind == kind && e.at >= from && pred(e)) return &e;
+  }
+  return nullptr;
+}
+
+const Event* first_event(const EventLog& log, EventKind kind, core::TimeNs from) {
+  return first_event(log, kind, from, [](const Event&) { return true; });
+}
+
+void write_faults(JsonWriter& j, const Parts& p) {
+  j.begin_array("faults");
+  for (const FaultRecord& r : p.faults.records()) {
+    const FaultConfig& f = r.config;
+    j.begin_object();
+    j.field("kind", fault_name(f.kind));
+    if (!f.sensor.empty()) j.field("sensor", f.sensor);
+    if (f.kind == FaultKind::kHeartbeatLoss) j.field("node", static_cast<unsigned>(f.node));
+    j.field("at_s", f.at);
+    j.field("duration_s", f.duration);
+    j.field("injected", r.began >= 0);
+    if (r.began < 0) {
+      j.field("reaction", "not reached: the run ended before the fault was due");
+      j.end_object();
+      continue;
+    }
+    const core::TimeNs began = p.mission_t0 + r.began;
+    const core::TimeNs ended = p.mission_t0 + (r.ended >= 0 ? r.ended : r.began);
+    const Event* detected = nullptr;
+    std::string what;
+    const EventLog& log = p.events;
+    auto same_sensor = [&](const Event& e) { return f.sensor == e.subject; };
+    switch (f.kind) {
+      case FaultKind::kSensorDropout:
+        detected = first_event(log, EventKind::kSensorStale, began, same_sensor);
+        what = "health monitor flagged " + f.sensor + " stale";
+        break;
+      case FaultKind::kNanRanges:
+        detected = first_event(log, EventKind::kMalformedScan, began, same_sensor);
+        what = "scans with impossible ranges dropped and counted; " + f.sensor +
+               " stale while they lasted";
+        break;
+      case FaultKind::kPoseJump:
+        detected = first_event(log, EventKind::kPoseJump, began);
+        what = "pose estimate disagreed with wheel odometry; route follower re-targeted";
+        break;
+      case FaultKind::kCanBusOff:
+        detected = first_event(log, EventKind::kBusOff, began);
+        what = "bus-off seen; drives lost their host heartbeat and stopped, reconfigured after";
+        break;
+      case FaultKind::kHeartbeatLoss:
+        detected = first_event(log, EventKind::kDriveLost, began,
+                               [&](const Event& e) { return e.value == f.node; });
+        what = "drive " + std::to_string(f.node) + " declared lost (heartbeat timeout)";
+        break;
+      case FaultKind::kEstopPress:
+        detected = first_event(log, EventKind::kEstopPressed, began);
+        what = "e-stop read pressed; motor enable dropped (safe torque off)";
+        break;
+      case FaultKind::kEstopRelease:
+        detected = first_event(log, EventKind::kEstopReleased, began);
+        what = "e-stop read released; drives re-enabled";
+        break;
+    }
+    j.field("detected", detected != nullptr);
+    if (detected != nullptr) j.field("detected_s", seconds(p, detected->at));
+    if (f.kind != FaultKind::kPoseJump && f.kind != FaultKind::kEstopRelease) {
+      const Event* stop = first_event(log, EventKind::kSafeStop, began);
+      if (stop != nullptr && stop->at <= ended + core::from_seconds(2.0)) {
+        j.field("safe_stop_s", seconds(p, stop->at));
+        j.field("safe_stop_reason", stop->subject);
+        const Event* rest = first_event(log, EventKind::kRobotAtRest, stop->at);
+        if (rest != nullptr) j.field("at_rest_s", seconds(p, rest->at));
+        what += "; safe stop";
+      }
+    }
+    const Event* resume = first_event(log, EventKind::kResume, ended);
+    if (resume != nullptr) j.field("resumed_s", seconds(p, resume->at));
+    j.field("reaction", detected != nullptr ? what : "not detected");
+    j.end_object();
+  }
+  j.end_array();
+}
+
+void write_events(JsonWriter& j, const Parts& p) {
+  j.field("events_dropped", p.events.dropped());
+  j.begin_array("events");
+  for (std::size_t i = 0; i < p.events.size(); ++i) {
+    const Event& e = p.events[i];
+    j.begin_object();
+    j.field("t", seconds(p, e.at));
+    j.field("event", event_name(e.kind));
+    if (e.subject[0] != '\0') j.field("subject", e.subject);
+    if (e.value != 0.0) j.field("value", e.value);
+    j.end_object();
+  }
+  j.end_array();
+}
+
+}  // namespace
 
 bool Runtime::write_report(const std::string& path, const RunOptions& options,
                            const RunSummary& summary, ErrorText& error) const {
@@ -32,18 +165,42 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.field("name", config_.name);
   j.field("file", config_.file);
   j.field("seed", options.seed);
-  j.field("completed", !summary.stopped_early);
+  const hal::sim::SimPlant& plant = p.plant;
+  const auto& traj = plant.trajectory();
+  std::size_t goals_reached = 0;
+  for (const auto& g : config_.world.goals) {
+    for (const hal::sim::TrajectoryPoint& t : traj) {
+      if (std::hypot(t.pose.x - g[0], t.pose.y - g[1]) <= kGoalTolerance) {
+        ++goals_reached;
+        break;
+      }
+    }
+  }
+  j.field("completed", summary.route_done && !summary.stopped_early);
+  j.field("stopped_by_signal", summary.stopped_early);
   j.field("duration_s", summary.sim_time_s);
   j.field("requested_duration_s", options.duration_s);
+  j.field("distance_m", plant.distance());
+  j.field("route_length_m", p.nav_task.follower.route_length());
+  j.field("route_progress", p.nav_task.follower.progress());
+  j.field("collisions", plant.collisions());
+  j.field("goals_reached", goals_reached);
+  j.field("goals_total", config_.world.goals.size());
   j.end_object();
   j.begin_object("robot");
   j.field("name", config_.robot.name);
   j.field("file", config_.robot.file);
   j.end_object();
+  const hal::sim::WorldSpec& ws = config_.world.spec;
   j.begin_object("world");
-  j.field("name", config_.world.name);
+  j.field("name", ws.name);
   j.field("file", config_.world.file);
-  j.field("walls", config_.world.walls.size());
+  j.field("walls", ws.walls.size());
+  j.field("doors", ws.doors.size());
+  j.field("recesses", ws.recesses.size());
+  j.field("stairs", ws.stairs.size());
+  j.field("boxes", ws.boxes.size());
+  j.field("solids", p.world.solid_count());
   j.end_object();
   j.field("wall_time_s", summary.wall_time_s);
   j.field("realtime_factor", summary.realtime_factor);
@@ -105,6 +262,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.begin_object(sl.name);
     j.field("scans", sl.scans);
     j.field("points", sl.points);
+    j.field("malformed_scans", sl.malformed);
     j.end_object();
   }
   j.field("scan_invalid_returns", p.scan_task.projector.invalid_returns());
@@ -114,6 +272,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.field("batches", p.lidar_task.batches);
     j.field("sweeps", p.lidar_task.sweeps);
     j.field("points", p.lidar_task.points);
+    j.field("malformed_batches", p.lidar_task.malformed);
     j.end_object();
   }
   if (p.rgbd) {
@@ -134,19 +293,92 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.end_object();
   j.end_object();
 
+  const hal::canopen::Cia402Master& m = p.can_task.master;
+  const hal::canopen::MasterCounters& mc = m.counters();
   j.begin_object("can");
-  j.field("frames_received", p.can_task.frames);
+  j.field("frames_received", mc.frames_rx);
+  j.field("tx_failures", mc.tx_failures);
   j.field("bus_off_events", p.can_task.bus_off_events);
   j.field("rx_overruns", p.can->counters().rx_overruns);
+  j.field("frames_on_bus", p.can_net->frames_delivered());
+  j.begin_object("canopen");
+  j.field("sdo_timeouts", mc.sdo_timeouts);
+  j.field("sdo_aborts", mc.sdo_aborts);
+  j.field("sdo_mismatched", mc.sdo_mismatched);
+  j.field("emcy", mc.emcy);
+  j.field("heartbeat_losses", mc.heartbeat_losses);
+  j.field("boots", mc.boots);
+  j.field("transition_timeouts", mc.transition_timeouts);
+  j.field("fault_resets", mc.fault_resets);
+  j.field("malformed", mc.malformed);
+  j.end_object();
+  j.begin_array("drives");
+  for (std::size_t i = 0; i < m.drive_count(); ++i) {
+    const hal::canopen::DriveStatus& st = m.status(i);
+    j.begin_object();
+    j.field("node", static_cast<unsigned>(m.node_id(i)));
+    j.field("side", p.drive_task->left[i] ? "left" : "right");
+    j.field("phase", hal::canopen::phase_name(st.phase));
+    j.field("power_state", hal::canopen::power_state_name(st.power));
+    j.field("wheel_turns", st.position / (2.0 * M_PI));
+    j.field("last_emcy", static_cast<unsigned>(st.last_emcy));
+    j.end_object();
+  }
+  j.end_array();
   j.end_object();
 
   j.begin_object("safety");
-  j.field("estop_pressed", p.estop_task.pressed);
+  j.field("estop_pressed", p.estop_task.pressed.load());
   j.field("estop_presses", p.estop_task.presses);
   j.field("estop_read_failures", p.estop_task.read_failures);
+  j.field("safe_stops", p.drive_task->safe_stops);
   j.field("drive_stopped_cycles", p.drive_task->stopped_cycles);
   j.field("motor_enable", p.motor_enable.last_written());
+  j.field("pose_jumps", p.nav_task.pose_jumps);
   j.end_object();
+
+  write_faults(j, p);
+  write_events(j, p);
+
+  j.begin_array("collisions");
+  for (const hal::sim::CollisionEvent& c : plant.collision_events()) {
+    j.begin_object();
+    j.field("t", core::to_seconds(c.at - p.mission_t0));
+    j.field("x", c.x);
+    j.field("y", c.y);
+    j.field("with", surface_name(c.kind));
+    j.field("item", static_cast<unsigned>(c.item));
+    j.end_object();
+  }
+  j.end_array();
+
+  j.begin_object("detections");
+  for (int cls = 0; cls < 2; ++cls) {
+    j.begin_array(cls == 0 ? "doors" : "stairs");
+    for (const Detection& d : cls == 0 ? p.door_detections : p.stair_detections) {
+      j.begin_object();
+      j.field("x", d.x);
+      j.field("y", d.y);
+      j.field("yaw", d.yaw);
+      if (cls == 0) {
+        j.field("width", d.size);
+      } else {
+        j.field("steps", static_cast<std::int64_t>(std::lround(d.size)));
+      }
+      j.field("score", d.score);
+      j.end_object();
+    }
+    j.end_array();
+  }
+  j.end_object();
+
+  j.field("trajectory_dropped", plant.trajectory_dropped());
+  j.begin_array("trajectory");
+  for (const hal::sim::TrajectoryPoint& t : traj) {
+    const double v[3] = {t.pose.x, t.pose.y, t.pose.yaw};
+    j.numbers(v, 3);
+  }
+  j.end_array();
   j.end_object();
   j.finish();
   const bool ok = std::ferror(f) == 0;

@@ -46,6 +46,23 @@ hal::LaserScannerInfo scanner_info(const ScannerConfig& c) {
 
 }  // namespace
 
+namespace {
+
+// The plant's step hook: the fault schedule, and the ground-truth "robot at rest" marker
+// that the report times safe stops with.
+struct StepHook {
+  static void run(void* ctx, core::TimeNs now) {
+    auto& p = *static_cast<Runtime::Parts*>(ctx);
+    p.faults.step(now);
+    const hal::sim::BodyState b = p.body.state();
+    const bool moving = std::fabs(b.speed) > 0.02 || std::fabs(b.yaw_rate) > 0.05;
+    if (p.was_moving && !moving) p.events.record(now, EventKind::kRobotAtRest);
+    p.was_moving = moving;
+  }
+};
+
+}  // namespace
+
 bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   parts_ = std::make_unique<Parts>();
   Parts& p = *parts_;
@@ -57,15 +74,24 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   const WorldConfig& wc = config_.world;
 
   // World and body.
-  if (!p.world.init(p.hal_arena, wc.walls.size())) {
-    error.set("init: cannot allocate %zu walls", wc.walls.size());
+  hal::sim::SpecError spec_error;
+  if (!p.world.init(p.hal_arena, wc.spec, &spec_error)) {
+    error.set("init: world %s: %s %s", wc.file.c_str(), spec_error.key.c_str(),
+              spec_error.what.c_str());
     return false;
   }
-  for (const WallConfig& w : wc.walls) {
-    if (!p.world.add_wall({w.a[0], w.a[1], w.b[0], w.b[1], w.height, w.thickness})) return false;
+  p.body.set_pose(wc.start);
+  if (!p.events.init(p.app_arena, 4096)) {
+    error.set("init: event log");
+    return false;
   }
-  if (wc.ceiling > 0.0) p.world.set_ceiling(wc.ceiling);
-  p.body.pose = wc.start;
+
+  // The map picture's point counts: the world's extent at 5 cm, obstacles between 0.1 and 2 m.
+  if (!p.map.init(p.perception_arena, p.world.min_x(), p.world.min_y(), p.world.max_x(),
+                  p.world.max_y(), 0.05, 0.1F, 2.0F)) {
+    error.set("init: map grid");
+    return false;
+  }
 
   // Sensors. Each gets its own noise stream derived from the mission seed.
   std::uint16_t sensor_id = 0;
@@ -76,7 +102,8 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     sc.mount = c.mount.pose();
     sc.seed = seed * 1000 + sensor_id;
     slot.emplace(sc, dev_clock, p.world, p.body);
-    return p.scan_task.add(p.perception_arena, *slot, sc.mount, sensor_id++, name);
+    return slot->init(p.hal_arena) &&
+           p.scan_task.add(p.perception_arena, *slot, sc.mount, sensor_id++, name);
   };
   if (rc.coronal_lidar && !scanner(p.coronal, *rc.coronal_lidar, "coronal_lidar")) {
     error.set("init: coronal lidar buffers");
@@ -94,7 +121,10 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     error.set("init: scan projector");
     return false;
   }
-  p.scan_task.pose.pose = &p.body.pose;
+  hal::PoseSource& pose_source = p.plant.pose_source();
+  p.scan_task.pose.source = &pose_source;
+  p.scan_task.map = &p.map;
+  p.scan_task.events = &p.events;
 
   if (rc.spinning_lidar) {
     const SpinningLidarConfig& c = *rc.spinning_lidar;
@@ -111,11 +141,13 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     lc.mount = c.mount.pose();
     lc.seed = seed * 1000 + 10;
     p.lidar.emplace(lc, dev_clock, p.world, p.body);
-    if (!p.lidar_task.init(p.perception_arena, *p.lidar, lc.mount)) {
+    if (!p.lidar->init(p.hal_arena) || !p.lidar_task.init(p.perception_arena, *p.lidar, lc.mount)) {
       error.set("init: spinning lidar buffers");
       return false;
     }
-    p.lidar_task.pose.pose = &p.body.pose;
+    p.lidar_task.pose.source = &pose_source;
+    p.lidar_task.map = &p.map;
+    p.lidar_task.events = &p.events;
   }
 
   if (rc.rgbd) {
@@ -154,18 +186,122 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     return false;
   }
   p.estop_task.input = &*p.estop_line;
+  p.estop_task.events = &p.events;
 
+  // CAN: the host endpoint and one simulated CiA 402 drive per wheel on the same bus.
   p.can_net.emplace(dev_clock);
   p.can = p.can_net->attach(p.hal_arena, rc.can.rx_queue);
   if (p.can == nullptr) {
     error.set("init: CAN endpoint");
     return false;
   }
+  const DrivesConfig& dc = rc.drives;
+  const double counts_per_rad = dc.counts_per_rad();
+  hal::sim::PlantWheel wheels[hal::sim::SimPlant::kMaxWheels];
+  hal::canopen::DriveSpec specs[hal::canopen::Cia402Master::kMaxDrives];
+  std::size_t n_wheels = 0;
+  for (int side = 0; side < 2; ++side) {
+    for (std::uint8_t node : side == 0 ? dc.left : dc.right) {
+      const int dir = side == 1 && dc.invert_right ? -1 : 1;
+      hal::sim::PlantWheel& w = wheels[n_wheels];
+      w.drive.node_id = node;
+      w.drive.time_constant = rc.sim.drive_time_constant;
+      w.counts_per_rad = counts_per_rad;
+      w.direction = dir;
+      w.left = side == 0;
+      specs[n_wheels] = {node, counts_per_rad, dir};
+      p.drive_task_left[n_wheels] = side == 0;
+      ++n_wheels;
+    }
+  }
+  hal::sim::PlantConfig pc;
+  pc.wheel_radius = rc.base.wheel_radius;
+  pc.effective_track = rc.base.track_width * rc.base.skid_multiplier;
+  pc.half_length = 0.5 * rc.base.length;
+  pc.half_width = 0.5 * rc.base.width;
+  pc.collision_height = rc.sim.collision_height;
+  pc.odometry = {rc.sim.odometry_scale_error, rc.sim.odometry_yaw_drift, rc.sim.pose_xy_noise,
+                 rc.sim.pose_yaw_noise};
+  pc.seed = seed * 1000 + 40;
+  // One true pose per 0.2 m or 0.25 rad, for the longest the mission may run.
+  pc.trajectory_capacity =
+      static_cast<std::size_t>(config_.duration_s * (rc.base.limits.max_linear / 0.2 +
+                                                     rc.base.limits.max_angular / 0.25)) +
+      64;
+  if (!p.plant.init(p.hal_arena, pc, wheels, n_wheels, p.world, p.body, *p.can_net, 64,
+                    p.motor_enable)) {
+    error.set("init: simulated drives");
+    return false;
+  }
+  hal::canopen::MasterConfig mcfg;
+  mcfg.host_node_id = dc.host_node_id;
+  mcfg.host_heartbeat_period = core::from_seconds(dc.heartbeat_period_s);
+  mcfg.drive_heartbeat_ms = static_cast<std::uint16_t>(std::lround(dc.heartbeat_period_s * 1000.0));
+  mcfg.drive_heartbeat_timeout = core::from_seconds(dc.heartbeat_timeout_s);
+  mcfg.host_heartbeat_timeout_ms =
+      static_cast<std::uint16_t>(std::lround(dc.heartbeat_timeout_s * 1000.0));
+  mcfg.transition_timeout = core::from_seconds(dc.transition_timeout_s);
+  mcfg.mode = dc.mode;
+  // Ramp at 1.5 times the base's own acceleration limit so the limiter stays in charge.
+  mcfg.profile_accel = static_cast<std::uint32_t>(
+      std::lround(1.5 * rc.base.limits.max_linear_accel / rc.base.wheel_radius * counts_per_rad));
   p.can_task.bus = p.can;
+  p.can_task.events = &p.events;
+  const core::Status ms = p.can_task.master.init(*p.can, {specs, n_wheels}, mcfg);
+  if (!ms.is_ok()) {
+    error.set("init: CANopen master: %s", ms.message());
+    return false;
+  }
 
   p.drive_task.emplace(rc.base.limits);
-  p.drive_task->estop = &p.estop_task;
-  p.drive_task->motor_enable = &p.motor_enable;
+  DriveTask& d = *p.drive_task;
+  d.kinematics = {rc.base.wheel_radius, rc.base.track_width * rc.base.skid_multiplier,
+                  1.2 * rc.base.limits.max_linear / rc.base.wheel_radius};
+  for (std::size_t i = 0; i < n_wheels; ++i) d.left[i] = p.drive_task_left[i];
+  d.can = &p.can_task;
+  d.estop = &p.estop_task;
+  d.health = &p.health_task;
+  d.motor_enable = &p.motor_enable;
+  d.events = &p.events;
+
+  nav::FollowerParams fp;
+  fp.speed = config_.speed;
+  fp.max_yaw_rate = std::min(0.8, rc.base.limits.max_angular);
+  std::vector<nav::Waypoint> route;
+  for (const auto& w : wc.route) route.push_back({w[0], w[1]});
+  if (!p.nav_task.follower.init(p.nav_arena, route.size(), fp) ||
+      !p.nav_task.follower.set_route({wc.start.x, wc.start.y}, route.data(), route.size())) {
+    error.set("init: route follower");
+    return false;
+  }
+  p.nav_task.pose.source = &pose_source;
+  p.nav_task.drive = &d;
+  p.nav_task.events = &p.events;
+
+  // Faults: resolve each target once.
+  std::vector<FaultRecord> records;
+  for (const FaultConfig& f : config_.faults) {
+    FaultRecord r;
+    r.config = f;
+    r.start = core::from_seconds(f.at);
+    r.end = core::from_seconds(f.at + f.duration);
+    if (f.kind == FaultKind::kSensorDropout || f.kind == FaultKind::kNanRanges) {
+      if (f.sensor == "coronal_lidar" && p.coronal) r.sensor = &p.coronal->faults();
+      if (f.sensor == "horizontal_lidar" && p.horizontal) r.sensor = &p.horizontal->faults();
+      if (f.sensor == "spinning_lidar" && p.lidar) r.sensor = &p.lidar->faults();
+      if (f.sensor == "rgbd" && p.rgbd) r.sensor = &p.rgbd->faults();
+      if (f.sensor == "imu") r.sensor = &p.imu->faults();
+      if (r.sensor == nullptr) {
+        error.set("init: fault on absent sensor '%s'", f.sensor.c_str());
+        return false;
+      }
+    }
+    if (f.kind == FaultKind::kHeartbeatLoss) r.drive = p.plant.drive_index(f.node);
+    records.push_back(r);
+  }
+  p.faults.init(std::move(records), {&*p.can_net, &p.plant, &*p.estop_line}, 0);
+  p.plant.set_step_hook(&StepHook::run, &p);
+  if (!p.realtime) p.clock.set_stepper(&p.plant, core::from_ms(1));
 
   // Task table: bind each row to its task object; rows for absent sensors are left out.
   for (std::size_t g = 0; g < std::size(kGroupTable); ++g) {
@@ -183,6 +319,8 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       fn = bind_task<ImuTask, &ImuTask::run>(p.imu_task);
     else if (n == "estop")
       fn = bind_task<EstopTask, &EstopTask::run>(p.estop_task);
+    else if (n == "navigate")
+      fn = bind_task<NavTask, &NavTask::run>(p.nav_task);
     else if (n == "can_io")
       fn = bind_task<CanTask, &CanTask::run>(p.can_task);
     else if (n == "drive")
@@ -204,6 +342,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   }
 
   // Staleness watches: a sensor is stale when its newest data is older than three periods.
+  p.health_task.events = &p.events;
   for (std::size_t i = 0; i < p.scan_task.count; ++i) {
     const ScannerSlot& s = p.scan_task.slots[i];
     p.health_task.watch(s.name, &s.last_stamp,
@@ -217,6 +356,8 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     p.health_task.watch("rgbd", &p.camera_task.last_stamp,
                         core::from_seconds(3.0 / rc.rgbd->rate_hz) + core::from_ms(25));
   }
+  p.health_task.watch("imu", &p.imu_task.last_stamp,
+                      core::from_seconds(5.0 / rc.imu.rate_hz) + core::from_ms(10));
 
   return p.scheduler.configure(core::from_us(config_.params.base_tick_us), p.groups,
                                {p.tasks, p.task_count}, error);
@@ -228,13 +369,14 @@ std::vector<MemoryRow> Runtime::memory_rows() const {
   const std::size_t hal = p.hal_arena.bytes() + sizeof(p.clock) + sizeof(p.world) + sizeof(p.body) +
                           sizeof(p.can_net) + sizeof(p.coronal) + sizeof(p.horizontal) +
                           sizeof(p.lidar) + sizeof(p.rgbd) + sizeof(p.imu) + sizeof(p.estop_line) +
-                          sizeof(p.motor_enable);
+                          sizeof(p.motor_enable) + sizeof(p.plant);
   const std::size_t perception = p.perception_arena.bytes() + sizeof(p.scan_task) +
-                                 sizeof(p.lidar_task) + sizeof(p.camera_task);
-  const std::size_t nav = p.nav_arena.bytes() + sizeof(p.drive_task);
+                                 sizeof(p.lidar_task) + sizeof(p.camera_task) + sizeof(p.map);
+  const std::size_t nav =
+      p.nav_arena.bytes() + sizeof(p.drive_task) + sizeof(p.nav_task) + sizeof(p.can_task);
   const std::size_t app = p.app_arena.bytes() + sizeof(Parts) -
                           (scheduler + hal - p.hal_arena.bytes()) -
-                          (perception - p.perception_arena.bytes()) - sizeof(p.drive_task);
+                          (perception - p.perception_arena.bytes()) - (nav - p.nav_arena.bytes());
   return {{"scheduler", scheduler},
           {"hal.sim", hal},
           {"perception", perception},
@@ -257,11 +399,12 @@ void Runtime::print_memory_table(std::FILE* out) const {
 
 namespace {
 
-void write_progress(double sim, double total, double wall) {
-  char line[160];
+void write_progress(double sim, double total, double distance, double route, double wall) {
+  char line[200];
   const int len =
-      std::snprintf(line, sizeof line, "strider: %.1f / %.1f s, %.0f%%, real-time factor %.1f\n",
-                    sim, total, 100.0 * sim / total, wall > 0.0 ? sim / wall : 0.0);
+      std::snprintf(line, sizeof line,
+                    "strider: %.1f / %.1f s, %.1f m driven, route %.0f%%, real-time factor %.1f\n",
+                    sim, total, distance, 100.0 * route, wall > 0.0 ? sim / wall : 0.0);
   if (len > 0) {
     ssize_t w = ::write(STDOUT_FILENO, line, static_cast<std::size_t>(len));
     (void)w;
@@ -289,6 +432,21 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   const core::TimeNs tick = p.scheduler.base_tick();
   const core::TimeNs duration = core::from_seconds(options.duration_s);
   const core::TimeNs progress_period = core::from_seconds(config_.params.progress_period_s);
+  // The mission ends early once the route is done and the robot has come to rest (or a few
+  // seconds after the route is done, whatever the robot does).
+  const core::TimeNs settle = core::from_seconds(3.0);
+  core::TimeNs done_at = -1;
+  auto finished = [&](core::TimeNs t) {
+    if (!options.stop_when_done || !p.nav_task.follower.done()) return false;
+    if (done_at < 0) done_at = t;
+    const hal::sim::BodyState b = p.body.state();
+    const bool at_rest = std::fabs(b.speed) < 0.01 && std::fabs(b.yaw_rate) < 0.02;
+    return (at_rest && t - done_at > core::from_ms(200)) || t - done_at > settle;
+  };
+  auto progress = [&](core::TimeNs sim, core::TimeNs wall) {
+    write_progress(core::to_seconds(sim), options.duration_s, p.plant.distance(),
+                   p.nav_task.follower.progress(), core::to_seconds(wall));
+  };
 
   if (p.realtime) {
     ErrorText error;
@@ -298,6 +456,18 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
       summary.stopped_early = true;
       return summary;
     }
+    p.mission_t0 = p.host_clock.now();
+    p.faults.set_origin(p.mission_t0);
+    p.plant_run.store(true);
+    p.plant_thread = std::thread([&p] {
+      // The simulated world runs at 1 kHz on the host clock, like hardware that does not wait.
+      core::TimeNs next = p.host_clock.now();
+      while (p.plant_run.load(std::memory_order_relaxed)) {
+        p.plant.step(p.host_clock.now());
+        next += core::from_ms(1);
+        p.host_clock.sleep_until(next);
+      }
+    });
   }
   // Start barrier: from here on the arenas refuse every request.
   for (core::Arena* a : p.arenas) a->seal();
@@ -316,14 +486,17 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
         summary.stopped_early = true;
         break;
       }
+      if (finished(elapsed)) break;
       if (options.progress && elapsed >= next_progress && elapsed < duration) {
         next_progress += progress_period;
-        write_progress(core::to_seconds(elapsed), options.duration_s, core::to_seconds(elapsed));
+        progress(elapsed, elapsed);
       }
     }
     // End of the steady state; joining the threads (teardown) frees their thread state.
     call_hook(hooks, &RunHooks::on_stop);
     p.scheduler.stop();
+    p.plant_run.store(false);
+    p.plant_thread.join();
     const core::TimeNs ran = p.host_clock.now() - wall0;
     summary.sim_time_s = core::to_seconds(ran);
     summary.ticks = static_cast<std::uint64_t>(ran / tick);
@@ -340,16 +513,17 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
         break;
       }
       const core::TimeNs sim = static_cast<core::TimeNs>(done) * tick;
+      if (finished(sim)) break;
       if (options.progress && sim >= next_progress && done < total_ticks) {
         next_progress += progress_period;
-        write_progress(core::to_seconds(sim), options.duration_s,
-                       core::to_seconds(p.host_clock.now() - wall0));
+        progress(sim, p.host_clock.now() - wall0);
       }
     }
     call_hook(hooks, &RunHooks::on_stop);
     summary.ticks = done;
     summary.sim_time_s = core::to_seconds(static_cast<core::TimeNs>(done) * tick);
   }
+  summary.route_done = p.nav_task.follower.done();
   summary.wall_time_s = core::to_seconds(p.host_clock.now() - wall0);
   summary.realtime_factor =
       summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;

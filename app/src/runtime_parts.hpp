@@ -1,15 +1,23 @@
 #pragma once
 // Private: what the Runtime owns, shared by runtime.cpp and report.cpp.
+#include <atomic>
 #include <optional>
+#include <thread>
 
+#include "event_log.hpp"
+#include "faults.hpp"
+#include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
+#include "strider/hal/sim/sim_body.hpp"
 #include "strider/hal/sim/sim_can.hpp"
 #include "strider/hal/sim/sim_clock.hpp"
 #include "strider/hal/sim/sim_gpio.hpp"
+#include "strider/hal/sim/sim_plant.hpp"
 #include "strider/hal/sim/sim_sensors.hpp"
 #include "strider/hal/sim/sim_world.hpp"
+#include "strider/perception/hit_grid.hpp"
 #include "task_table.hpp"
 #include "tasks.hpp"
 
@@ -30,6 +38,7 @@ struct Runtime::Parts {
   bool realtime = false;  // rate-group threads on the host clock instead of lockstep
   std::optional<hal::sim::SimCanNetwork> can_net;
   hal::sim::SimCanBus* can = nullptr;
+  hal::sim::SimPlant plant;
   std::optional<hal::sim::SimLaserScanner> coronal;
   std::optional<hal::sim::SimLaserScanner> horizontal;
   std::optional<hal::sim::SimSpinningLidar> lidar;
@@ -37,7 +46,19 @@ struct Runtime::Parts {
   std::optional<hal::sim::SimImu> imu;
   std::optional<hal::sim::SimGpioInput> estop_line;
   hal::sim::SimGpioOutput motor_enable;
+  FaultInjector faults;
+  // Real-time mode: the plant steps on its own thread, like hardware that runs regardless.
+  std::thread plant_thread;
+  std::atomic<bool> plant_run{false};
+  core::TimeNs mission_t0 = 0;  // device-clock time the mission started at
+  bool was_moving = false;
+  bool drive_task_left[hal::canopen::Cia402Master::kMaxDrives] = {};
 
+  EventLog events;
+  // Structures found by perception (the structure-detection issue fills these; empty before).
+  std::vector<Detection> door_detections;
+  std::vector<Detection> stair_detections;
+  perception::HitGrid map;
   ImuTask imu_task;
   EstopTask estop_task;
   ScanTask scan_task;
@@ -45,6 +66,7 @@ struct Runtime::Parts {
   CameraTask camera_task;
   CanTask can_task;
   std::optional<DriveTask> drive_task;
+  NavTask nav_task;
   HealthTask health_task;
 
   Scheduler scheduler;

@@ -35,8 +35,9 @@ inline constexpr TaskRow kTaskTable[] = {
   // name            group         period_us  budget_us  order
   {"imu",            kFast,            5'000,       200,     0},
   {"estop",          kFast,            5'000,       100,     1},
-  {"can_io",         kControl,        20'000,       500,     0},
+  {"navigate",       kControl,        20'000,       300,     0},
   {"drive",          kControl,        20'000,       300,     1},
+  {"can_io",         kControl,        20'000,       600,     2},
   {"scan_ingest",    kPerception,     25'000,     4'000,     0},
   {"rgbd",           kPerception,     25'000,    12'000,     1},
   {"lidar_ingest",   kPerception,    100'000,     8'000,     2},

@@ -4,6 +4,44 @@
 
 namespace strider::app {
 
+namespace co = hal::canopen;
+
+const char* event_name(EventKind k) {
+  switch (k) {
+    case EventKind::kSensorStale:
+      return "sensor_stale";
+    case EventKind::kSensorRecovered:
+      return "sensor_recovered";
+    case EventKind::kMalformedScan:
+      return "malformed_scan";
+    case EventKind::kPoseJump:
+      return "pose_jump";
+    case EventKind::kBusOff:
+      return "can_bus_off";
+    case EventKind::kBusRecovered:
+      return "can_bus_recovered";
+    case EventKind::kDriveLost:
+      return "drive_lost";
+    case EventKind::kDriveFailed:
+      return "drive_failed";
+    case EventKind::kDriveOperational:
+      return "drive_operational";
+    case EventKind::kEstopPressed:
+      return "estop_pressed";
+    case EventKind::kEstopReleased:
+      return "estop_released";
+    case EventKind::kSafeStop:
+      return "safe_stop";
+    case EventKind::kResume:
+      return "resume";
+    case EventKind::kRobotAtRest:
+      return "robot_at_rest";
+    case EventKind::kRouteDone:
+      return "route_done";
+  }
+  return "?";
+}
+
 bool ImuTask::init(core::Arena& arena, hal::Imu& device, double rate_hz, core::TimeNs period) {
   imu = &device;
   // Room for every sample one task period produces, with margin for jitter.
@@ -18,6 +56,7 @@ void ImuTask::run(core::TimeNs /*now*/) {
     if (!s.is_ok() || n == 0) break;
     samples += n;
     last = buffer[n - 1];
+    last_stamp = last.stamp;
     if (n < buffer.size()) break;
     ++overflows;
   }
@@ -30,11 +69,16 @@ void EstopTask::run(core::TimeNs now) {
     ++read_failures;
     active = true;
   }
-  if (active && !pressed) {
+  const bool was = pressed.load(std::memory_order_relaxed);
+  if (active && !was) {
     ++presses;
     last_press = now;
+    if (events != nullptr) events->record(now, EventKind::kEstopPressed);
+  } else if (!active && was && !first && events != nullptr) {
+    events->record(now, EventKind::kEstopReleased);
   }
-  pressed = active;
+  first = false;
+  pressed.store(active, std::memory_order_relaxed);
   hal::GpioEdge edge;
   while (input->read_edge(edge).is_ok()) {
   }
@@ -58,9 +102,9 @@ bool ScanTask::add(core::Arena& arena, hal::LaserScanner& device, const core::Po
   return true;
 }
 
-void ScanTask::run(core::TimeNs /*now*/) {
+void ScanTask::run(core::TimeNs now) {
   projector.clear();
-  const core::Pose3 body = pose.world_from_body();
+  const core::Pose3 body = pose.read().pose.to_pose3();
   for (std::size_t i = 0; i < count; ++i) {
     ScannerSlot& s = slots[i];
     hal::LaserScan scan;
@@ -72,9 +116,29 @@ void ScanTask::run(core::TimeNs /*now*/) {
       ++read_errors;
       continue;
     }
+    // NaN is "no return"; an infinite or negative range is a corrupt scan, dropped whole.
+    bool bad = false;
+    for (std::uint32_t k = 0; k < scan.count && !bad; ++k) {
+      const float r = scan.ranges[k];
+      bad = std::isinf(r) || r < 0.0F;
+    }
+    if (bad) {
+      ++s.malformed;
+      if (!s.in_malformed_run && events != nullptr) {
+        events->record(now, EventKind::kMalformedScan, s.name);
+      }
+      s.in_malformed_run = true;
+      continue;
+    }
+    s.in_malformed_run = false;
     ++s.scans;
     s.last_stamp = scan.stamp;
+    const std::size_t first = projector.points().size();
     s.points += projector.add_scan(s.device->info(), scan, body.compose(s.mount), s.sensor_id);
+    if (map != nullptr) {
+      const auto& pts = projector.points();
+      for (std::size_t k = first; k < pts.size(); ++k) map->add(pts[k].x, pts[k].y, pts[k].z);
+    }
   }
 }
 
@@ -85,17 +149,34 @@ bool LidarTask::init(core::Arena& arena, hal::SpinningLidar& lidar, const core::
   return batch_points.init(arena, n) && batch_points.resize(n) && projector.init(arena, n);
 }
 
-void LidarTask::run(core::TimeNs /*now*/) {
-  const core::Pose3 world_from_sensor = pose.world_from_body().compose(mount);
+void LidarTask::run(core::TimeNs now) {
+  const core::Pose3 world_from_sensor = pose.read().pose.to_pose3().compose(mount);
   for (;;) {
     hal::LidarBatch batch;
     batch.points = {batch_points.data(), batch_points.size()};
     if (!device->read(batch).is_ok()) break;
+    bool bad = false;
+    for (std::uint32_t k = 0; k < batch.count && !bad; ++k) {
+      const hal::LidarPoint& p = batch.points[k];
+      bad = !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z);
+    }
+    if (bad) {
+      ++malformed;
+      if (!in_malformed_run && events != nullptr) {
+        events->record(now, EventKind::kMalformedScan, "spinning_lidar");
+      }
+      in_malformed_run = true;
+      continue;
+    }
+    in_malformed_run = false;
     projector.clear();
     ++batches;
     if (batch.sweep_complete) ++sweeps;
     last_stamp = batch.stamp;
     points += projector.add_lidar(batch, world_from_sensor, 10);
+    if (map != nullptr) {
+      for (const perception::WorldPoint& p : projector.points()) map->add(p.x, p.y, p.z);
+    }
   }
 }
 
@@ -117,30 +198,118 @@ void CameraTask::run(core::TimeNs /*now*/) {
   last = perception::summarize_depth(frame, camera->intrinsics());
 }
 
-void CanTask::run(core::TimeNs /*now*/) {
-  hal::CanFrame f;
-  while (bus->receive(f).is_ok()) ++frames;
-  const hal::CanBusState s = bus->state();
-  if (s == hal::CanBusState::kBusOff && last_state != hal::CanBusState::kBusOff) ++bus_off_events;
-  last_state = s;
-}
-
-void DriveTask::run(core::TimeNs now) {
-  const bool stop = estop == nullptr || estop->pressed;
-  command = limiter.update(now, stop);
-  if (stop || limiter.timed_out()) ++stopped_cycles;
-  // Motors are enabled only while the e-stop is released; a failed write is counted and the
-  // drive layer's own watchdogs (CAN drive issue) stop the motors.
-  if (!motor_enable->write(!stop).is_ok()) ++enable_write_failures;
-}
-
 void HealthTask::run(core::TimeNs now) {
   if (first_run < 0) first_run = now;
+  const char* reason = nullptr;
   for (std::size_t i = 0; i < count; ++i) {
     Watch& w = watches[i];
     const core::TimeNs last = *w.last_stamp;
     const core::TimeNs since = last < 0 ? first_run : last;
-    if (now - since > w.max_age) ++w.stale_checks;
+    const bool stale = now - since > w.max_age;
+    if (stale) ++w.stale_checks;
+    if (stale != w.stale && events != nullptr) {
+      events->record(now, stale ? EventKind::kSensorStale : EventKind::kSensorRecovered, w.name);
+    }
+    w.stale = stale;
+    if (stale && reason == nullptr) reason = w.name;
+  }
+  stop_reason.store(reason, std::memory_order_relaxed);
+}
+
+void CanTask::run(core::TimeNs now) {
+  master.update(now);
+  const hal::CanBusState s = bus->state();
+  if (s == hal::CanBusState::kBusOff && last_state != hal::CanBusState::kBusOff) {
+    ++bus_off_events;
+    if (events != nullptr) events->record(now, EventKind::kBusOff);
+  } else if (s != hal::CanBusState::kBusOff && last_state == hal::CanBusState::kBusOff &&
+             events != nullptr) {
+    events->record(now, EventKind::kBusRecovered);
+  }
+  last_state = s;
+  for (std::size_t i = 0; i < master.drive_count(); ++i) {
+    const co::DrivePhase p = master.status(i).phase;
+    if (p != last_phase[i] && events != nullptr) {
+      const double node = master.node_id(i);
+      if (p == co::DrivePhase::kLost) events->record(now, EventKind::kDriveLost, "", node);
+      if (p == co::DrivePhase::kFailed) events->record(now, EventKind::kDriveFailed, "", node);
+      if (p == co::DrivePhase::kOperational) {
+        events->record(now, EventKind::kDriveOperational, "", node);
+      }
+    }
+    last_phase[i] = p;
+  }
+}
+
+void DriveTask::run(core::TimeNs now) {
+  co::Cia402Master& m = can->master;
+  const bool estop_on = estop == nullptr || estop->pressed.load(std::memory_order_relaxed);
+  const bool drives_ok = m.all_operational(now);
+  if (drives_ok) drives_up = true;
+  const char* reason = nullptr;
+  if (estop_on) {
+    reason = "e-stop pressed";
+  } else if (can->bus->state() == hal::CanBusState::kBusOff) {
+    reason = "CAN bus off";
+  } else if (drives_up && !drives_ok) {
+    reason = "drive not operational";
+  } else if (health != nullptr) {
+    const char* stale = health->stop_reason.load(std::memory_order_relaxed);
+    if (stale != nullptr) reason = stale;  // the name of the stale sensor
+  }
+  if (reason != stop_reason && events != nullptr) {
+    if (reason != nullptr) {
+      ++safe_stops;
+      events->record(now, EventKind::kSafeStop, reason);
+    } else {
+      events->record(now, EventKind::kResume);
+    }
+  }
+  stop_reason = reason;
+  // Until the drives first come up the robot simply waits; afterwards a stop is a safe stop:
+  // the limiter ramps the command to zero at its deceleration limits.
+  const bool hold = reason != nullptr || !drives_up;
+  command = limiter.update(now, hold);
+  if (hold || limiter.timed_out()) ++stopped_cycles;
+  const nav::SkidSteer::Wheels w = kinematics.inverse(command);
+  double targets[co::Cia402Master::kMaxDrives];
+  for (std::size_t i = 0; i < m.drive_count(); ++i) targets[i] = left[i] ? w.left : w.right;
+  m.command({targets, m.drive_count()}, !estop_on);
+  // The motor-enable line feeds the drives' safe-torque-off input: low while the e-stop is
+  // pressed, whatever the CAN side believes.
+  if (!motor_enable->write(!estop_on).is_ok()) ++enable_write_failures;
+}
+
+void NavTask::run(core::TimeNs now) {
+  const hal::PoseEstimate& est = pose.read();
+  if (!pose.valid) return;
+  if (previous_stamp >= 0 && est.stamp > previous_stamp) {
+    // Displacement the wheels measured over the interval, against the estimate's.
+    const co::Cia402Master& m = drive->can->master;
+    double l = 0.0, r = 0.0;
+    int nl = 0, nr = 0;
+    for (std::size_t i = 0; i < m.drive_count(); ++i) {
+      (drive->left[i] ? l : r) += m.status(i).velocity;
+      (drive->left[i] ? nl : nr) += 1;
+    }
+    const nav::VelocityCommand v =
+        drive->kinematics.forward({nl > 0 ? l / nl : 0.0, nr > 0 ? r / nr : 0.0});
+    const double dt = core::to_seconds(est.stamp - previous_stamp);
+    const double wheels = std::fabs(v.linear) * dt;
+    const double estimate = std::hypot(est.pose.x - previous.x, est.pose.y - previous.y);
+    const double disagreement = std::fabs(estimate - wheels);
+    if (disagreement > jump_threshold) {
+      ++pose_jumps;
+      if (events != nullptr) events->record(now, EventKind::kPoseJump, "", disagreement);
+    }
+  }
+  previous = est.pose;
+  previous_stamp = est.stamp;
+  const nav::VelocityCommand cmd = follower.update(est.pose);
+  drive->limiter.set_target(cmd, now);
+  if (follower.done() && !done_logged) {
+    done_logged = true;
+    if (events != nullptr) events->record(now, EventKind::kRouteDone);
   }
 }
 

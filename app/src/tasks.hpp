@@ -1,33 +1,51 @@
 #pragma once
 // The tasks of the static table. Each owns its buffers (sized at init from config) and keeps
-// counters for the report; run() is what the scheduler calls and must not allocate.
+// counters for the report; run() is what the scheduler calls and must not allocate. Tasks on
+// different rate groups share only atomics, sequence-locked values and the event log.
+#include <atomic>
 #include <cstdint>
 
+#include "event_log.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/fixed_vector.hpp"
 #include "strider/core/geometry.hpp"
 #include "strider/hal/can_bus.hpp"
+#include "strider/hal/canopen/cia402_master.hpp"
 #include "strider/hal/gpio.hpp"
 #include "strider/hal/imu.hpp"
 #include "strider/hal/laser_scanner.hpp"
+#include "strider/hal/pose_source.hpp"
 #include "strider/hal/rgbd_camera.hpp"
 #include "strider/hal/spinning_lidar.hpp"
 #include "strider/nav/command_limiter.hpp"
+#include "strider/nav/route_follower.hpp"
+#include "strider/nav/skid_steer.hpp"
 #include "strider/perception/depth_summary.hpp"
+#include "strider/perception/hit_grid.hpp"
 #include "strider/perception/scan_projector.hpp"
 
 namespace strider::app {
 
-// Where the robot is, as a pose estimator would hand it over (ground truth in simulation).
-struct PoseSource {
-  const core::Pose2* pose = nullptr;
-  [[nodiscard]] core::Pose3 world_from_body() const { return pose->to_pose3(); }
+// Where the robot is, as its pose estimator reports it.
+struct PoseInput {
+  hal::PoseSource* source = nullptr;
+  hal::PoseEstimate last{};
+  bool valid = false;
+  const hal::PoseEstimate& read() {
+    hal::PoseEstimate e;
+    if (source->read(e).is_ok()) {
+      last = e;
+      valid = true;
+    }
+    return last;
+  }
 };
 
 struct ImuTask {
   hal::Imu* imu = nullptr;
   core::FixedVector<hal::ImuSample> buffer;
   hal::ImuSample last{};
+  core::TimeNs last_stamp = -1;
   std::uint64_t samples = 0;
   std::uint64_t overflows = 0;  // the buffer filled: more samples were pending than expected
 
@@ -39,10 +57,12 @@ struct ImuTask {
 // Fail-safe: a line that cannot be read counts as pressed.
 struct EstopTask {
   hal::GpioInput* input = nullptr;
-  bool pressed = true;  // until the first good read says otherwise
+  EventLog* events = nullptr;
+  std::atomic<bool> pressed{true};  // until the first good read says otherwise
   std::uint64_t presses = 0;
   std::uint64_t read_failures = 0;
   core::TimeNs last_press = -1;
+  bool first = true;
 
   void run(core::TimeNs now);
 };
@@ -56,6 +76,8 @@ struct ScannerSlot {
   core::FixedVector<float> intensities;
   std::uint64_t scans = 0;
   std::uint64_t points = 0;
+  std::uint64_t malformed = 0;  // scans with impossible ranges (inf, negative), dropped whole
+  bool in_malformed_run = false;
   core::TimeNs last_stamp = -1;
 };
 
@@ -63,8 +85,10 @@ struct ScanTask {
   static constexpr std::size_t kMaxScanners = 2;
   ScannerSlot slots[kMaxScanners];
   std::size_t count = 0;
-  PoseSource pose{};
+  PoseInput pose{};
   perception::ScanProjector projector;
+  perception::HitGrid* map = nullptr;
+  EventLog* events = nullptr;
   std::uint64_t read_errors = 0;
 
   [[nodiscard]] bool add(core::Arena& arena, hal::LaserScanner& device, const core::Pose3& mount,
@@ -75,12 +99,16 @@ struct ScanTask {
 struct LidarTask {
   hal::SpinningLidar* device = nullptr;
   core::Pose3 mount{};
-  PoseSource pose{};
+  PoseInput pose{};
   core::FixedVector<hal::LidarPoint> batch_points;
   perception::ScanProjector projector;
+  perception::HitGrid* map = nullptr;
+  EventLog* events = nullptr;
   std::uint64_t batches = 0;
   std::uint64_t sweeps = 0;
   std::uint64_t points = 0;
+  std::uint64_t malformed = 0;
+  bool in_malformed_run = false;
   core::TimeNs last_stamp = -1;
 
   [[nodiscard]] bool init(core::Arena& arena, hal::SpinningLidar& lidar,
@@ -100,43 +128,75 @@ struct CameraTask {
   void run(core::TimeNs now);
 };
 
-struct CanTask {
-  hal::CanBus* bus = nullptr;
-  std::uint64_t frames = 0;
-  std::uint64_t bus_off_events = 0;
-  hal::CanBusState last_state = hal::CanBusState::kErrorActive;
-
-  void run(core::TimeNs now);
-};
-
-struct DriveTask {
-  explicit DriveTask(const nav::VelocityLimits& limits) : limiter(limits) {}
-  nav::CommandLimiter limiter;
-  const EstopTask* estop = nullptr;
-  hal::GpioOutput* motor_enable = nullptr;
-  nav::VelocityCommand command{};
-  std::uint64_t stopped_cycles = 0;
-  std::uint64_t enable_write_failures = 0;
-
-  void run(core::TimeNs now);
-};
-
-// Flags sensors whose data is older than a few of their periods.
+// Flags sensors whose data is older than a few of their periods; a stale sensor asks the
+// drive for a safe stop until it delivers again.
 struct HealthTask {
   struct Watch {
     const char* name = "";
     const core::TimeNs* last_stamp = nullptr;
     core::TimeNs max_age = 0;
     std::uint64_t stale_checks = 0;
+    bool stale = false;
   };
   static constexpr std::size_t kMaxWatches = 8;
   Watch watches[kMaxWatches];
   std::size_t count = 0;
   core::TimeNs first_run = -1;  // sensors get max_age from here to deliver their first data
+  EventLog* events = nullptr;
+  std::atomic<const char*> stop_reason{nullptr};  // the first stale sensor, or none
 
   void watch(const char* name, const core::TimeNs* last_stamp, core::TimeNs max_age) {
-    if (count < kMaxWatches) watches[count++] = Watch{name, last_stamp, max_age, 0};
+    if (count < kMaxWatches) watches[count++] = Watch{name, last_stamp, max_age, 0, false};
   }
+  void run(core::TimeNs now);
+};
+
+// The CAN side of the drive: the CANopen master's cycle, bus state and drive life cycle.
+struct CanTask {
+  hal::CanBus* bus = nullptr;
+  hal::canopen::Cia402Master master;
+  EventLog* events = nullptr;
+  std::uint64_t bus_off_events = 0;
+  hal::CanBusState last_state = hal::CanBusState::kErrorActive;
+  hal::canopen::DrivePhase last_phase[hal::canopen::Cia402Master::kMaxDrives] = {};
+
+  void run(core::TimeNs now);
+};
+
+// Limits, the safety chain and the kinematics between a velocity command and the wheels.
+struct DriveTask {
+  explicit DriveTask(const nav::VelocityLimits& limits) : limiter(limits) {}
+  nav::CommandLimiter limiter;
+  nav::SkidSteer kinematics{};
+  bool left[hal::canopen::Cia402Master::kMaxDrives] = {};
+  CanTask* can = nullptr;
+  const EstopTask* estop = nullptr;
+  const HealthTask* health = nullptr;
+  hal::GpioOutput* motor_enable = nullptr;
+  EventLog* events = nullptr;
+  nav::VelocityCommand command{};
+  const char* stop_reason = nullptr;  // the active safe-stop reason
+  bool drives_up = false;             // every drive reached operation enabled once
+  std::uint64_t stopped_cycles = 0;
+  std::uint64_t safe_stops = 0;
+  std::uint64_t enable_write_failures = 0;
+
+  void run(core::TimeNs now);
+};
+
+// Follows the route on the estimated pose, and cross-checks the estimate against wheel
+// odometry: a jump the wheels did not make is a localisation fault, logged.
+struct NavTask {
+  nav::RouteFollower follower;
+  PoseInput pose{};
+  DriveTask* drive = nullptr;
+  EventLog* events = nullptr;
+  core::Pose2 previous{};
+  core::TimeNs previous_stamp = -1;
+  double jump_threshold = 0.3;  // m of disagreement within one cycle
+  std::uint64_t pose_jumps = 0;
+  bool done_logged = false;
+
   void run(core::TimeNs now);
 };
 

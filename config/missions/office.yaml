@@ -1,9 +1,10 @@
-# The default mission: the simulated P3-AT in the L-shaped office corridor.
-# Paths are relative to this file.
+# The default mission: the simulated P3-AT drives the L-shaped office corridor at the speed of
+# the streaming-lidar paper. Paths are relative to this file.
 mission:
   name: office
   robot: ../robot/p3at_sim.yaml
   parameters: ../default.yaml
   world: ../worlds/office.yaml
-  duration: 60                  # simulated seconds (strider run --duration overrides)
+  duration: 180                 # simulated seconds at most; the run ends when the route is done
   seed: 1
+  speed: 0.3                    # m/s cruise along the route

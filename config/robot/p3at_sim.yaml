@@ -8,6 +8,7 @@ robot:
     track_width: 0.40
     wheel_radius: 0.11
     skid_multiplier: 1.5        # effective track = multiplier x track width
+    footprint: {length: 0.63, width: 0.50}   # collision rectangle, m
     max_speed: 0.7              # m/s
     max_yaw_rate: 2.0           # rad/s
     max_accel: 0.8              # m/s^2
@@ -60,8 +61,27 @@ robot:
   can:
     backend: sim
     interface: can0
-    node_ids: [1, 2, 3, 4]      # left front, left rear, right front, right rear drives
     rx_queue: 256
+  drives:                       # one CANopen CiA 402 controller per wheel
+    protocol: cia402
+    mode: profile_velocity      # or cyclic_velocity (CSV, mode 9)
+    left: [1, 2]                # node ids, front to back
+    right: [3, 4]
+    gear_ratio: 38.3            # motor turns per wheel turn
+    encoder_counts_per_rev: 2000  # at the motor, quadrature counted
+    invert_right: true          # right motors are mounted mirrored
+    host_node_id: 100           # Strider's own heartbeat id
+    heartbeat_period: 0.1       # s, set into every drive (0x1017)
+    heartbeat_timeout: 0.35     # s, both ways: a silent drive faults, a silent host stops the drives
+    transition_timeout: 0.5     # s per CiA 402 state transition
+  sim:                          # simulation only
+    drive_time_constant: 0.08   # s, velocity loop lag of the simulated drives
+    collision_height: 0.5       # m: solids starting higher pass over the robot
+    odometry:                   # the simulated pose estimator's errors
+      scale_error: 0.005        # fraction of distance
+      yaw_drift: 0.002          # rad per sqrt(m), random walk
+      xy_noise: 0.002           # m per reported pose
+      yaw_noise: 0.001          # rad per reported pose
   gpio:
     estop:                      # normally-closed button to ground: pressed = line high
       backend: sim

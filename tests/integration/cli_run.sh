@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the strider binary as a user would: the default mission must exit 0 and write a valid
-# report.json; a broken configuration must exit 2 with one line naming the file and key.
+# report.json and map.png, eval must score it, --world must swap the world; a broken
+# configuration must exit 2 with one line naming the file and key.
 set -euo pipefail
 strider="$1"; src="$2"; out="$3"
 rm -rf "$out"; mkdir -p "$out"
@@ -9,6 +10,8 @@ rm -rf "$out"; mkdir -p "$out"
 "$strider" run --config "$src/config/missions/office.yaml" --out "$out/run" --duration 3 --seed 7 \
   > "$out/run.log"
 grep -q "report: $out/run/report.json" "$out/run.log"
+grep -q "map: $out/run/map.png" "$out/run.log"
+head -c 8 "$out/run/map.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || { echo "map.png is not a PNG"; exit 1; }
 python3 - "$out/run/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
@@ -19,9 +22,32 @@ for t in tasks:
         assert k in t, (k, t)
     assert t["runs"] > 0, t
 assert r["memory"]["total_bytes"] > 0
-assert r["mission"]["completed"] is True
+m = r["mission"]
+assert m["completed"] is False, m  # 3 s is not the route
+assert 0.0 < m["route_progress"] < 1.0 and m["distance_m"] > 0.1, m
+assert r["world"]["name"] == "office-l"
+assert len(r["trajectory"]) >= 2 and all(len(p) == 3 for p in r["trajectory"])
+assert r["detections"] == {"doors": [], "stairs": []}, r["detections"]
 print("report ok:", len(tasks), "tasks,", r["memory"]["total_bytes"], "bytes")
 PY
+
+# eval: one line per class in the documented format.
+"$strider" eval --world "$src/config/worlds/office.yaml" --report "$out/run/report.json" > "$out/eval.txt"
+[ "$(wc -l < "$out/eval.txt")" -eq 2 ] || { cat "$out/eval.txt"; exit 1; }
+grep -Eq '^doors precision=[0-9.]+ recall=[0-9.]+ tp=[0-9]+ fp=[0-9]+ fn=[0-9]+$' "$out/eval.txt"
+grep -Eq '^stairs precision=[0-9.]+ recall=[0-9.]+ tp=[0-9]+ fp=[0-9]+ fn=[0-9]+$' "$out/eval.txt"
+set +e
+"$strider" eval --world "$src/config/worlds/office.yaml" --report "$out/run.log" 2> /dev/null
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "eval of a non-report: expected exit code 2, got $rc"; exit 1; }
+
+# --world: any world file runs with a shipped mission.
+"$strider" run --config "$src/config/missions/office.yaml" --world "$src/config/worlds/hall.yaml" \
+  --out "$out/hall" --duration 2 --quiet > /dev/null
+python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['world']['name'] == 'open-hall'" \
+  "$out/hall/report.json"
+echo "eval and --world ok"
 
 # Bad configuration: exit code 2, exactly one line on stderr naming file and key.
 cp -r "$src/config" "$out/config"

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -27,9 +28,9 @@ struct RunOutput {
   std::vector<std::pair<std::size_t, TimeNs>> trace;
 };
 
-RunOutput run_mission(std::uint64_t seed, double seconds) {
+RunOutput run_mission(std::uint64_t seed, double seconds, const char* file = "office.yaml") {
   MissionConfig mission =
-      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/" + file);
   Runtime runtime(std::move(mission));
   ErrorText err;
   EXPECT_TRUE(runtime.init(seed, RunMode::kLockstep, err)) << err.text;
@@ -53,13 +54,27 @@ TEST(Run, DefaultMissionReport) {
   const RunOutput r = run_mission(3, 2.0);
   const YAML::Node& rep = r.report;
   EXPECT_EQ(rep["mission"]["name"].as<std::string>(), "office");
-  EXPECT_TRUE(rep["mission"]["completed"].as<bool>());
+  EXPECT_FALSE(rep["mission"]["completed"].as<bool>());  // 2 s is not the whole route
   EXPECT_DOUBLE_EQ(rep["mission"]["duration_s"].as<double>(), 2.0);
+  EXPECT_EQ(rep["world"]["name"].as<std::string>(), "office-l");
+  EXPECT_GE(rep["world"]["doors"].as<int>(), 4);
+  EXPECT_TRUE(rep["detections"]["doors"].IsSequence());
+  EXPECT_TRUE(rep["detections"]["stairs"].IsSequence());
+  EXPECT_TRUE(rep["faults"].IsSequence());
+  EXPECT_EQ(rep["faults"].size(), 0U);
+  EXPECT_GE(rep["trajectory"].size(), 1U);
+  EXPECT_EQ(rep["trajectory"][0].size(), 3U);
+  // The drives came up over CANopen and the robot started to move within the 2 s.
+  const YAML::Node drives = rep["can"]["drives"];
+  ASSERT_EQ(drives.size(), 4U);
+  for (const auto& d : drives) EXPECT_EQ(d["phase"].as<std::string>(), "operational");
+  EXPECT_EQ(rep["can"]["canopen"]["sdo_aborts"].as<int>(), 0);
+  EXPECT_GT(rep["mission"]["distance_m"].as<double>(), 0.1);
   EXPECT_GT(rep["realtime_factor"].as<double>(), 0.0);
   EXPECT_EQ(rep["scheduler"]["mode"].as<std::string>(), "lockstep");
   const YAML::Node tasks = rep["scheduler"]["tasks"];
   ASSERT_TRUE(tasks.IsSequence());
-  ASSERT_EQ(tasks.size(), 8U);
+  ASSERT_EQ(tasks.size(), 9U);
   for (const auto& t : tasks) {
     const std::string name = t["name"].as<std::string>();
     EXPECT_GT(t["runs"].as<std::uint64_t>(), 0U) << name;
@@ -90,14 +105,84 @@ std::string dump(const YAML::Node& n) {
   return e.c_str();
 }
 
+// Everything but the host's timing is bit-identical for a seed: the schedule, the path, the
+// events, every sensor and CAN counter; another seed gives other noise and another path.
 TEST(Run, SameSeedSameRunOtherSeedOtherNoise) {
-  const RunOutput a = run_mission(11, 1.0);
-  const RunOutput b = run_mission(11, 1.0);
-  const RunOutput c = run_mission(12, 1.0);
+  const RunOutput a = run_mission(11, 12.0);
+  const RunOutput b = run_mission(11, 12.0);
+  const RunOutput c = run_mission(12, 12.0);
   EXPECT_EQ(a.trace, b.trace);
-  EXPECT_GT(a.trace.size(), 300U);
-  EXPECT_EQ(dump(a.report["sensors"]), dump(b.report["sensors"]));
+  EXPECT_GT(a.trace.size(), 3000U);
+  for (const char* key : {"sensors", "trajectory", "events", "can", "safety", "mission"}) {
+    EXPECT_EQ(dump(a.report[key]), dump(b.report[key])) << key;
+  }
   EXPECT_NE(dump(a.report["sensors"]), dump(c.report["sensors"]));
+  EXPECT_NE(dump(a.report["trajectory"]), dump(c.report["trajectory"]));
+}
+
+// The whole default mission: the route is followed to its end without touching anything.
+TEST(Run, OfficeMissionCompletes) {
+  const RunOutput r = run_mission(1, 180.0);
+  const YAML::Node m = r.report["mission"];
+  EXPECT_TRUE(m["completed"].as<bool>());
+  EXPECT_EQ(m["collisions"].as<int>(), 0);
+  EXPECT_EQ(m["goals_reached"].as<int>(), m["goals_total"].as<int>());
+  EXPECT_NEAR(m["distance_m"].as<double>(), m["route_length_m"].as<double>(), 1.5);
+  EXPECT_LT(m["duration_s"].as<double>(), 120.0);
+  // A true pose at least every 0.25 m travelled.
+  const YAML::Node t = r.report["trajectory"];
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double d = std::hypot(t[i][0].as<double>() - t[i - 1][0].as<double>(),
+                                t[i][1].as<double>() - t[i - 1][1].as<double>());
+    ASSERT_LE(d, 0.25) << i;
+  }
+  EXPECT_EQ(r.report["safety"]["safe_stops"].as<int>(), 0);
+}
+
+YAML::Node find_fault(const YAML::Node& faults, const std::string& kind) {
+  for (const auto& f : faults) {
+    if (f["kind"].as<std::string>() == kind) return f;
+  }
+  return YAML::Node();
+}
+
+// Every kind of fault, at its scheduled time, noticed by the system, which stops the robot
+// safely where it must and carries on after: the mission still completes.
+TEST(Run, FaultsAreInjectedDetectedAndSurvived) {
+  const RunOutput r = run_mission(7, 240.0, "office_faults.yaml");
+  const YAML::Node faults = r.report["faults"];
+  ASSERT_EQ(faults.size(), 7U);
+  for (const auto& f : faults) {
+    const std::string kind = f["kind"].as<std::string>();
+    SCOPED_TRACE(kind);
+    EXPECT_TRUE(f["injected"].as<bool>());
+    ASSERT_TRUE(f["detected"].as<bool>()) << f["reaction"].as<std::string>();
+    const double at = f["at_s"].as<double>(), detected = f["detected_s"].as<double>();
+    EXPECT_GE(detected, at);
+    EXPECT_LT(detected, at + 0.6);  // within the slowest watchdog (heartbeat 350 ms + cycle)
+    if (kind != "pose_jump" && kind != "estop_release") {
+      ASSERT_TRUE(f["safe_stop_s"]) << kind;
+      EXPECT_LT(f["safe_stop_s"].as<double>(), at + 0.6);
+      ASSERT_TRUE(f["at_rest_s"]) << kind;
+      EXPECT_LT(f["at_rest_s"].as<double>(), at + 2.5);  // 0.3 m/s braked at the limits
+    }
+    if (kind != "pose_jump" && kind != "estop_press") {
+      EXPECT_TRUE(f["resumed_s"]) << kind;
+    }
+  }
+  EXPECT_EQ(find_fault(faults, "estop_press")["safe_stop_reason"].as<std::string>(),
+            "e-stop pressed");
+  EXPECT_EQ(find_fault(faults, "heartbeat_loss")["safe_stop_reason"].as<std::string>(),
+            "drive not operational");
+  EXPECT_EQ(find_fault(faults, "nan_ranges")["safe_stop_reason"].as<std::string>(),
+            "horizontal_lidar");
+  EXPECT_EQ(find_fault(faults, "sensor_dropout")["safe_stop_reason"].as<std::string>(),
+            "coronal_lidar");
+  EXPECT_GT(r.report["sensors"]["horizontal_lidar"]["malformed_scans"].as<int>(), 10);
+  EXPECT_GE(r.report["can"]["canopen"]["heartbeat_losses"].as<int>(), 1);
+  EXPECT_GE(r.report["safety"]["pose_jumps"].as<int>(), 1);
+  EXPECT_TRUE(r.report["mission"]["completed"].as<bool>());
+  EXPECT_EQ(r.report["mission"]["collisions"].as<int>(), 0);
 }
 
 }  // namespace

@@ -12,3 +12,6 @@ strider_test(strider_unit_clock SOURCES test_clock_conformance.cpp
   LIBS strider::hal_sim strider::hal_linux LABELS unit)
 strider_test(strider_unit_dependencies SOURCES test_dependencies.cpp
   LIBS Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp PkgConfig::LIBUSB PkgConfig::LIBGPIOD LABELS unit)
+strider_test(strider_unit_canopen SOURCES test_canopen.cpp
+  LIBS strider::hal_sim strider::hal_canopen LABELS unit)
+strider_test(strider_unit_eval SOURCES test_eval.cpp LIBS strider::app LABELS unit)

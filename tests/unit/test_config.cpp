@@ -2,6 +2,7 @@
 // expected, and exit code 2, through the same entry point main() uses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -132,13 +133,18 @@ INSTANTIATE_TEST_SUITE_P(
                 "      backend: hokuyo\n      device: /dev/serial",
                 "p3at_sim.yaml: robot.sensors.coronal_lidar.backend: expected one of: sim, got "
                 "'hokuyo'"},
-        BadCase{"NodeIdRange", "robot/p3at_sim.yaml", "node_ids: [1, 2, 3, 4]",
-                "node_ids: [1, 2, 300, 4]",
-                "p3at_sim.yaml: robot.can.node_ids[2]: expected a CANopen node id in [1, 127], got "
-                "'300'"},
-        BadCase{"NodeIdTwice", "robot/p3at_sim.yaml", "node_ids: [1, 2, 3, 4]",
-                "node_ids: [1, 2, 2, 4]",
-                "p3at_sim.yaml: robot.can.node_ids[2]: node id 2 used twice"},
+        BadCase{"NodeIdRange", "robot/p3at_sim.yaml", "right: [3, 4]", "right: [3, 300]",
+                "p3at_sim.yaml: robot.drives.right[1]: expected a CANopen node id in [1, 127], "
+                "got '300'"},
+        BadCase{"NodeIdTwice", "robot/p3at_sim.yaml", "right: [3, 4]", "right: [3, 2]",
+                "p3at_sim.yaml: robot.drives.right[1]: node id 2 used twice"},
+        BadCase{
+            "HostIdIsADrive", "robot/p3at_sim.yaml", "host_node_id: 100", "host_node_id: 4",
+            "p3at_sim.yaml: robot.drives.host_node_id: expected a node id no drive uses, got 4"},
+        BadCase{"HeartbeatTimeoutShort", "robot/p3at_sim.yaml", "heartbeat_timeout: 0.35",
+                "heartbeat_timeout: 0.05",
+                "p3at_sim.yaml: robot.drives.heartbeat_timeout: expected more than "
+                "heartbeat_period (0.1 s)"},
         BadCase{"MountShape", "robot/p3at_sim.yaml", "{xyz: [0.25, 0.0, 0.30]", "{xyz: [0.25, 0.0]",
                 "p3at_sim.yaml: robot.sensors.horizontal_lidar.mount.xyz: expected a list of 3 "
                 "numbers in [-10, 10], got a list"},
@@ -156,6 +162,48 @@ INSTANTIATE_TEST_SUITE_P(
                 "office.yaml: walls[0].b: expected a point distinct from a"},
         BadCase{"WorldUnknownKey", "worlds/office.yaml", "ceiling: 2.8", "ceiling: 2.8\nfloor: 0",
                 "office.yaml: floor: unknown key"},
+        BadCase{"DoorUnknownKey", "worlds/office.yaml", "width: 0.9, height: 2.1}",
+                "width: 0.9, height: 2.1, colour: red}",
+                "office.yaml: doors[0].colour: unknown key (expected one of: center, height, "
+                "width, yaw)"},
+        BadCase{"DoorNotOnAWall", "worlds/office.yaml", "{center: [3.0, -1.5]",
+                "{center: [3.0, -0.5]",
+                "office.yaml: doors[0]: expected a door on a wall (centre within half the "
+                "thickness of a wall's centre line"},
+        BadCase{"NegativeDoorWidth", "worlds/office.yaml", "width: 0.9, height: 2.1}",
+                "width: -0.9, height: 2.1}",
+                "office.yaml: doors[0].width: expected a number in [0.3, 20], got -0.9"},
+        BadCase{"NegativeBoxSize", "worlds/office.yaml", "size: [0.6, 0.5, 0.8]",
+                "size: [-0.6, 0.5, 0.8]",
+                "office.yaml: boxes[0].size[0]: expected a number in [0.01, 1000], got '-0.6'"},
+        BadCase{"NegativeStairRise", "worlds/office.yaml", "\nboxes:",
+                "\nstairs:\n  - {base: [3, 3], yaw: 0, steps: 4, rise: -0.17, run: 0.28, width: "
+                "1}\nboxes:",
+                "office.yaml: stairs[0].rise: expected a number in [0.01, 1], got -0.17"},
+        BadCase{"BoxBelowFloor", "worlds/office.yaml", "{center: [6.0, 1.05, 0.4]",
+                "{center: [6.0, 1.05, 0.1]",
+                "office.yaml: boxes[0].center: expected a box standing on or above the floor"},
+        BadCase{"OverlappingOpenings", "worlds/office.yaml", "{center: [8.0, -1.5]",
+                "{center: [3.5, -1.5]",
+                "office.yaml: doors[1]: expected an opening that does not "
+                "overlap doors[0] on walls[0]"},
+        BadCase{"StartInsideAWall", "worlds/office.yaml", "start: {x: 1.0, y: 0.0",
+                "start: {x: 0.1, y: 0.0",
+                "office.yaml: robot.start: expected a start pose where the robot's footprint "
+                "(0.63 x 0.5 m) is clear, it overlaps walls["},
+        BadCase{"FaultUnknownSensor", "missions/office.yaml", "  speed: 0.3",
+                "  speed: 0.3\n  faults:\n    - {kind: sensor_dropout, sensor: sonar, at: 1, "
+                "duration: 1}",
+                "office.yaml: mission.faults[0].sensor: expected one of the robot's sensors: "
+                "coronal_lidar, horizontal_lidar, spinning_lidar, rgbd, imu, got 'sonar'"},
+        BadCase{"FaultNodeNotADrive", "missions/office.yaml", "  speed: 0.3",
+                "  speed: 0.3\n  faults:\n    - {kind: heartbeat_loss, node: 9, at: 1, duration: "
+                "1}",
+                "office.yaml: mission.faults[0].node: expected the node id of one of the robot's "
+                "drives, got 9"},
+        BadCase{"SpeedAboveLimit", "missions/office.yaml", "  speed: 0.3", "  speed: 0.9",
+                "office.yaml: mission.speed: expected at most the robot's max_speed (0.7 m/s), got "
+                "0.9"},
         BadCase{"MissingFile", "missions/office.yaml", "../worlds/office.yaml",
                 "../worlds/nowhere.yaml", "worlds/nowhere.yaml: cannot read file"},
         BadCase{"YamlSyntax", "missions/office.yaml", "  name: office", "  name: [office",
@@ -172,7 +220,8 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_EQ(m.name, "office");
   EXPECT_EQ(m.robot.name, "p3at-sim");
   EXPECT_TRUE(m.robot.coronal_lidar.has_value());
-  EXPECT_EQ(m.robot.can.node_ids.size(), 4U);
+  EXPECT_EQ(m.robot.drives.left.size(), 2U);
+  EXPECT_EQ(m.robot.drives.right.size(), 2U);
   ASSERT_EQ(m.params.groups.size(), 4U);
   EXPECT_EQ(m.params.groups[0].name, "fast");
   EXPECT_EQ(m.params.groups[3].name, "slow");
@@ -183,7 +232,59 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_EQ(m.params.streaming.rolling_grid.cells(2), 15U);
   EXPECT_EQ(m.params.streaming.point_ring.capacity(), 180U * 40U * 1080U);
   EXPECT_DOUBLE_EQ(m.params.streaming.alpha, 0.75);
-  EXPECT_GE(m.world.walls.size(), 4U);
+  EXPECT_GE(m.world.spec.walls.size(), 4U);
+}
+
+// Every shipped world loads alone and, with the default mission's robot, starts it clear; the
+// four the simulation issue asks for are there, with what each must contain.
+TEST(Config, EveryShippedWorldLoads) {
+  const fs::path dir = fs::path(STRIDER_SOURCE_DIR) / "config" / "worlds";
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    SCOPED_TRACE(e.path().string());
+    const WorldConfig w = load_world(e.path().string());
+    EXPECT_FALSE(w.spec.name.empty());
+    EXPECT_FALSE(w.route.empty());
+    const MissionConfig m = load_mission(
+        std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml", e.path().string());
+    EXPECT_EQ(m.world.spec.name, w.spec.name);
+  }
+  EXPECT_GE(n, 4U);
+  const std::string base = dir.string() + "/";
+  const WorldConfig office = load_world(base + "office.yaml");
+  EXPECT_GE(office.spec.doors.size(), 4U);
+  double wmin = 9, wmax = 0;
+  for (const auto& d : office.spec.doors)
+    wmin = std::min(wmin, d.width), wmax = std::max(wmax, d.width);
+  EXPECT_LE(wmin, 0.8 + 1e-9);
+  EXPECT_GE(wmax, 1.1 - 1e-9);
+  const WorldConfig basement = load_world(base + "basement.yaml");
+  EXPECT_GE(basement.spec.recesses.size(), 2U);
+  EXPECT_GE(basement.spec.boxes.size(), 5U);
+  EXPECT_GE(basement.spec.doors.size(), 2U);
+  const WorldConfig stairwell = load_world(base + "stairwell.yaml");
+  ASSERT_EQ(stairwell.spec.stairs.size(), 2U);
+  EXPECT_NE(stairwell.spec.stairs[0].rise, stairwell.spec.stairs[1].rise);
+  EXPECT_NE(stairwell.spec.stairs[0].run, stairwell.spec.stairs[1].run);
+  EXPECT_NE(stairwell.spec.stairs[0].width, stairwell.spec.stairs[1].width);
+  const WorldConfig hall = load_world(base + "hall.yaml");
+  EXPECT_GE(hall.spec.boxes.size(), 8U);
+  EXPECT_GE(hall.goals.size(), 2U);
+}
+
+TEST(Config, FaultScheduleIsRead) {
+  const MissionConfig m =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office_faults.yaml");
+  ASSERT_EQ(m.faults.size(), 7U);
+  EXPECT_EQ(m.faults[0].kind, FaultKind::kSensorDropout);
+  EXPECT_EQ(m.faults[0].sensor, "coronal_lidar");
+  EXPECT_DOUBLE_EQ(m.faults[0].duration, 1.5);
+  EXPECT_EQ(m.faults[2].kind, FaultKind::kPoseJump);
+  EXPECT_DOUBLE_EQ(m.faults[2].jump[1], -0.4);
+  EXPECT_EQ(m.faults[4].node, 3);
+  EXPECT_EQ(m.faults[6].kind, FaultKind::kEstopRelease);
 }
 
 TEST(Cli, UsageErrorsExitWith2AndHelpWith0) {

@@ -12,11 +12,13 @@ SimCanBus* SimCanNetwork::attach(core::Arena& arena, std::size_t rx_capacity) {
 }
 
 core::Status SimCanNetwork::deliver(const SimCanBus* from, const CanFrame& frame) {
-  if (state_ == CanBusState::kBusOff || state_ == CanBusState::kDown) {
+  const CanBusState st = state();
+  if (st == CanBusState::kBusOff || st == CanBusState::kDown) {
     return {core::StatusCode::kUnavailable, "CAN bus off"};
   }
   CanFrame stamped = frame;
   stamped.stamp = clock_.now();
+  lock();
   for (std::size_t i = 0; i < count_; ++i) {
     SimCanBus& ep = endpoints_[i];
     if (&ep == from) continue;
@@ -26,6 +28,7 @@ core::Status SimCanNetwork::deliver(const SimCanBus* from, const CanFrame& frame
     }
     ++delivered_;
   }
+  unlock();
   return core::Status::ok();
 }
 
@@ -42,7 +45,11 @@ core::Status SimCanBus::send(const CanFrame& frame) {
 }
 
 core::Status SimCanBus::receive(CanFrame& frame) {
-  return rx_.try_pop(frame) ? core::Status::ok() : core::Status::no_data();
+  if (net_ == nullptr) return {core::StatusCode::kNotConnected, "endpoint not attached"};
+  net_->lock();
+  const bool got = rx_.try_pop(frame);
+  net_->unlock();
+  return got ? core::Status::ok() : core::Status::no_data();
 }
 
 CanBusState SimCanBus::state() const {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "strider/core/geometry.hpp"
+#include "strider/hal/sim/world_spec.hpp"
 #include "strider/nav/command_limiter.hpp"
 #include "strider/perception/params.hpp"
 
@@ -74,8 +75,35 @@ struct ImuConfig {
 struct CanConfig {
   std::string backend;
   std::string interface_name;
-  std::vector<std::uint8_t> node_ids;
   std::uint32_t rx_queue = 256;
+};
+
+// The wheel drives: CANopen CiA 402 controllers, one per wheel.
+struct DrivesConfig {
+  std::string protocol;            // cia402
+  std::int8_t mode = 3;            // 3 profile velocity, 9 cyclic synchronous velocity
+  std::vector<std::uint8_t> left;  // node ids, front to back
+  std::vector<std::uint8_t> right;
+  double gear_ratio = 38.3;              // motor turns per wheel turn
+  double encoder_counts_per_rev = 2000;  // at the motor, after quadrature
+  bool invert_right = true;              // right motors mounted mirrored
+  std::uint8_t host_node_id = 100;
+  double heartbeat_period_s = 0.1;
+  double heartbeat_timeout_s = 0.35;
+  double transition_timeout_s = 0.5;
+  [[nodiscard]] double counts_per_rad() const {
+    return gear_ratio * encoder_counts_per_rev / (2.0 * 3.14159265358979323846);
+  }
+};
+
+// Simulation-only properties of the robot (ignored by the Linux backends).
+struct RobotSimConfig {
+  double drive_time_constant = 0.08;  // s
+  double collision_height = 0.5;      // m: solids whose bottom is higher pass over the robot
+  double odometry_scale_error = 0.0;
+  double odometry_yaw_drift = 0.0;  // rad per sqrt(m)
+  double pose_xy_noise = 0.0;       // m
+  double pose_yaw_noise = 0.0;      // rad
 };
 
 struct GpioLineConfig {
@@ -90,6 +118,7 @@ struct BaseConfig {
   double track_width = 0.4;
   double wheel_radius = 0.11;
   double skid_multiplier = 1.0;
+  double length = 0.63, width = 0.50;  // collision footprint, m
   nav::VelocityLimits limits{};
 };
 
@@ -103,6 +132,8 @@ struct RobotConfig {
   std::optional<RgbdConfig> rgbd;
   ImuConfig imu{};
   CanConfig can{};
+  DrivesConfig drives{};
+  RobotSimConfig sim{};
   GpioLineConfig estop{};
   GpioLineConfig motor_enable{};
 };
@@ -123,26 +154,42 @@ struct ParamsConfig {
   double progress_period_s = 10.0;
 };
 
-struct WallConfig {
-  double a[2], b[2];
-  double height, thickness;
-};
-
 struct WorldConfig {
   std::string file;
-  std::string name;
-  double ceiling = -1.0;  // none
-  std::vector<WallConfig> walls;
+  hal::sim::WorldSpec spec;  // name, ceiling, walls, doors, recesses, stairs, boxes
   core::Pose2 start{};
   std::vector<std::array<double, 2>> route;
   std::vector<std::array<double, 2>> goals;
 };
 
+enum class FaultKind : std::uint8_t {
+  kSensorDropout,
+  kNanRanges,
+  kPoseJump,
+  kCanBusOff,
+  kHeartbeatLoss,
+  kEstopPress,
+  kEstopRelease,
+};
+const char* fault_name(FaultKind k);
+
+// One scheduled fault: from `at` for `duration` seconds (0 for instantaneous ones).
+struct FaultConfig {
+  FaultKind kind = FaultKind::kSensorDropout;
+  double at = 0.0;
+  double duration = 0.0;
+  std::string sensor;          // dropout, nan_ranges
+  std::uint8_t node = 0;       // heartbeat_loss
+  double jump[3] = {0, 0, 0};  // pose_jump: dx, dy, dyaw
+};
+
 struct MissionConfig {
   std::string file;
   std::string name;
-  double duration_s = 60.0;
+  double duration_s = 60.0;  // the longest the run may take; it ends when the route is done
   std::uint64_t seed = 1;
+  double speed = 0.3;  // route-following cruise speed, m/s
+  std::vector<FaultConfig> faults;
   RobotConfig robot;
   ParamsConfig params;
   WorldConfig world;
@@ -150,6 +197,10 @@ struct MissionConfig {
 
 // Loads and validates a mission and the files it names (paths relative to the mission file).
 // Throws ConfigError with the one-line message.
-MissionConfig load_mission(const std::string& path);
+// world_override replaces the mission's world file (strider run --world).
+MissionConfig load_mission(const std::string& path, const std::string& world_override = {});
+
+// Loads one world file alone (strider eval).
+WorldConfig load_world(const std::string& path);
 
 }  // namespace strider::app

@@ -31,7 +31,8 @@ enum class RunMode { kLockstep, kRealtime };
 struct RunOptions {
   double duration_s = 0.0;  // simulated seconds
   std::uint64_t seed = 1;
-  bool progress = true;                                      // progress lines on stdout
+  bool progress = true;        // progress lines on stdout
+  bool stop_when_done = true;  // end when the route is done instead of at duration_s
   volatile std::sig_atomic_t* stats_request = nullptr;       // set by SIGUSR1, cleared here
   const volatile std::sig_atomic_t* stop_request = nullptr;  // set by SIGINT / SIGTERM
 };
@@ -46,7 +47,8 @@ struct RunSummary {
   double wall_time_s = 0.0;
   double realtime_factor = 0.0;
   std::uint64_t ticks = 0;
-  bool stopped_early = false;
+  bool stopped_early = false;  // by a signal
+  bool route_done = false;
 };
 
 class Runtime {
@@ -66,9 +68,12 @@ class Runtime {
   Scheduler& scheduler();
   [[nodiscard]] std::vector<MemoryRow> memory_rows() const;
   [[nodiscard]] std::size_t total_bytes() const;
+  // Writes DIR/map.png: the top view of the run (docs/report.md).
+  [[nodiscard]] bool write_map(const std::string& path, ErrorText& error) const;
+
+  struct Parts;
 
  private:
-  struct Parts;
   MissionConfig config_;
   std::unique_ptr<Parts> parts_;
 };

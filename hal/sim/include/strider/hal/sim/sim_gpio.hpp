@@ -1,7 +1,9 @@
 #pragma once
 // Simulated digital lines. A test (or the simulated world) sets an input's level; each change
 // becomes a timestamped edge in a fixed ring. fail() makes the line unreadable, as when a GPIO
-// chip vanishes.
+// chip vanishes. Lines may be set by the simulation's thread and read by a task's thread in
+// real-time mode: levels are atomics and a short spin lock guards the edge ring.
+#include <atomic>
 #include <cstddef>
 
 #include "strider/core/arena.hpp"
@@ -18,7 +20,7 @@ class SimGpioInput final : public GpioInput {
     return edges_.init(arena, edge_capacity);
   }
   void set(bool active);
-  void fail(bool failed) { failed_ = failed; }
+  void fail(bool failed) { failed_.store(failed, std::memory_order_relaxed); }
 
   [[nodiscard]] core::Status read_level(bool& active) override;
   [[nodiscard]] core::Status read_edge(GpioEdge& edge) override;
@@ -26,25 +28,35 @@ class SimGpioInput final : public GpioInput {
 
  private:
   const Clock& clock_;
+  void lock() {
+    while (lock_.test_and_set(std::memory_order_acquire)) {
+    }
+  }
+  void unlock() { lock_.clear(std::memory_order_release); }
   core::RingBuffer<GpioEdge> edges_;
-  bool active_;
-  bool failed_ = false;
+  std::atomic<bool> active_;
+  std::atomic<bool> failed_{false};
+  std::atomic_flag lock_ = ATOMIC_FLAG_INIT;
   std::uint64_t edges_lost_ = 0;
 };
 
 class SimGpioOutput final : public GpioOutput {
  public:
   [[nodiscard]] core::Status write(bool active) override {
-    if (failed_) return {core::StatusCode::kIoError, "simulated GPIO line failed"};
-    value_ = active;
+    if (failed_.load(std::memory_order_relaxed)) {
+      return {core::StatusCode::kIoError, "simulated GPIO line failed"};
+    }
+    value_.store(active, std::memory_order_relaxed);
     return core::Status::ok();
   }
-  [[nodiscard]] bool last_written() const override { return value_; }
-  void fail(bool failed) { failed_ = failed; }
+  [[nodiscard]] bool last_written() const override {
+    return value_.load(std::memory_order_relaxed);
+  }
+  void fail(bool failed) { failed_.store(failed, std::memory_order_relaxed); }
 
  private:
-  bool value_ = false;
-  bool failed_ = false;
+  std::atomic<bool> value_{false};
+  std::atomic<bool> failed_{false};
 };
 
 }  // namespace strider::hal::sim

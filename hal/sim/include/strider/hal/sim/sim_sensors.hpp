@@ -1,7 +1,11 @@
 #pragma once
-// Deterministic simulated sensors: ray casting into a SimWorld from the SimBody's pose, noise
-// from a seeded Rng, data produced when the SimClock says it is due. Tests drive them through
-// the clock, the body and the world.
+// Deterministic simulated sensors: ray casting (or, for the camera, rasterising) a SimWorld from
+// the SimBody's pose, seeded noise, data produced when the clock says it is due. Each sensor
+// owns its cast scratch, so they may run on different threads against one const world.
+//
+// Faults (driven by a mission's fault schedule): a dropout silences the sensor; corrupt ranges
+// replace its returns with NaN / inf, as a failing device might send them.
+#include <atomic>
 #include <cstdint>
 
 #include "strider/core/arena.hpp"
@@ -12,16 +16,32 @@
 #include "strider/hal/imu.hpp"
 #include "strider/hal/laser_scanner.hpp"
 #include "strider/hal/rgbd_camera.hpp"
+#include "strider/hal/sim/sim_body.hpp"
+#include "strider/hal/sim/sim_render.hpp"
 #include "strider/hal/sim/sim_world.hpp"
 #include "strider/hal/spinning_lidar.hpp"
 
 namespace strider::hal::sim {
 
-// Range noise: sigma_near up to near_limit metres, sigma_far beyond.
+// Range noise: sigma_near up to near_limit metres, sigma_far beyond; returns whose incidence is
+// more grazing than grazing_deg (angle from the surface normal) are lost.
 struct RangeNoise {
   double sigma_near = 0.01;
   double sigma_far = 0.03;
   double near_limit = 10.0;
+  double grazing_deg = 85.0;
+};
+
+class SensorFaults {
+ public:
+  void set_dropout(bool on) { dropout_.store(on, std::memory_order_relaxed); }
+  void set_corrupt(bool on) { corrupt_.store(on, std::memory_order_relaxed); }
+  [[nodiscard]] bool dropout() const { return dropout_.load(std::memory_order_relaxed); }
+  [[nodiscard]] bool corrupt() const { return corrupt_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<bool> dropout_{false};
+  std::atomic<bool> corrupt_{false};
 };
 
 struct SimScannerConfig {
@@ -35,9 +55,16 @@ class SimLaserScanner final : public LaserScanner {
  public:
   SimLaserScanner(const SimScannerConfig& cfg, const Clock& clock, const SimWorld& world,
                   const SimBody& body);
+  // Precomputes the rays and, for a scan plane containing the vertical (a coronal scanner), the
+  // two columns they fall into.
+  [[nodiscard]] bool init(core::Arena& arena);
   [[nodiscard]] const LaserScannerInfo& info() const override { return cfg_.info; }
   [[nodiscard]] core::Status read_scan(LaserScan& scan) override;
   [[nodiscard]] std::uint64_t skipped_scans() const { return skipped_; }
+  [[nodiscard]] bool vertical_fan() const { return fan_; }
+  SensorFaults& faults() { return faults_; }
+  // Casts one scan at the body pose into `ranges` (noise-free when `noise` is false).
+  void simulate(const core::Pose2& body, float* ranges, float* intensities, bool noise);
 
  private:
   SimScannerConfig cfg_;
@@ -45,6 +72,16 @@ class SimLaserScanner final : public LaserScanner {
   const SimWorld& world_;
   const SimBody& body_;
   core::Rng rng_;
+  CastScratch scratch_;
+  core::FixedVector<core::Vec3> dirs_;      // per ray, body frame
+  core::FixedVector<std::uint32_t> order_;  // rays grouped: + column, - column, vertical
+  core::FixedVector<double> slopes_;        // per grouped ray
+  core::FixedVector<Hit> hits_;
+  std::size_t n_plus_ = 0, n_minus_ = 0;
+  double ex_ = 0, ey_ = 0;  // the fan's horizontal direction, body frame
+  bool fan_ = false;
+  double cos_grazing_ = 0.0;
+  SensorFaults faults_;
   std::int64_t next_index_ = 0;  // scan k starts at k * scan_period
   std::uint64_t skipped_ = 0;
   std::uint32_t sequence_ = 0;
@@ -68,8 +105,10 @@ class SimSpinningLidar final : public SpinningLidar {
  public:
   SimSpinningLidar(const SimSpinningLidarConfig& cfg, const Clock& clock, const SimWorld& world,
                    const SimBody& body);
+  [[nodiscard]] bool init(core::Arena& arena);
   [[nodiscard]] const SpinningLidarInfo& info() const override { return info_; }
   [[nodiscard]] core::Status read(LidarBatch& batch) override;
+  SensorFaults& faults() { return faults_; }
 
  private:
   SimSpinningLidarConfig cfg_;
@@ -78,6 +117,16 @@ class SimSpinningLidar final : public SpinningLidar {
   const SimWorld& world_;
   const SimBody& body_;
   core::Rng rng_;
+  CastScratch scratch_;
+  core::FixedVector<double> slopes_;  // tan(elevation) per channel
+  core::FixedVector<double> cos_el_;
+  core::FixedVector<double> sin_el_;
+  core::FixedVector<double> cos_az_;  // per firing of a revolution
+  core::FixedVector<double> sin_az_;
+  core::FixedVector<Hit> hits_;
+  bool level_ = true;  // the spin axis is vertical: one column per firing
+  double cos_grazing_ = 0.0;
+  SensorFaults faults_;
   std::int64_t next_firing_ = 0;
   std::uint32_t firings_per_rev_ = 0;
   core::TimeNs firing_period_ = 0;
@@ -86,9 +135,10 @@ class SimSpinningLidar final : public SpinningLidar {
 struct SimRgbdConfig {
   CameraIntrinsics intrinsics{};
   float rate_hz = 30.0F;
+  float range_min = 0.1F;
   float range_max = 10.0F;
   double depth_noise_k = 0.001;  // sigma = k * z^2 (m)
-  core::Pose3 mount{};           // camera body (x forward, z up) in the robot frame
+  core::Pose3 mount{};           // camera body (x forward, y left, z up) in the robot frame
   std::uint64_t seed = 3;
 };
 
@@ -96,19 +146,27 @@ class SimRgbdCamera final : public RgbdCamera {
  public:
   SimRgbdCamera(const SimRgbdConfig& cfg, const Clock& clock, const SimWorld& world,
                 const SimBody& body);
-  // Precomputes every pixel's ray in the camera body frame.
+  // Allocates the z-buffer, the noise table and the shaded colour of every face.
   [[nodiscard]] bool init(core::Arena& arena);
   [[nodiscard]] const CameraIntrinsics& intrinsics() const override { return cfg_.intrinsics; }
   [[nodiscard]] core::Status read_frame(RgbdFrame& frame) override;
+  SensorFaults& faults() { return faults_; }
+  // Renders one frame at the body pose (the work read_frame does when a frame is due).
+  void render(const core::Pose2& body, RgbdFrame& frame);
 
  private:
+  static constexpr std::size_t kNoiseTable = 16384;
+  static constexpr std::size_t kLightLevels = 32;  // illumination steps of the colour table
   SimRgbdConfig cfg_;
   const Clock& clock_;
   const SimWorld& world_;
   const SimBody& body_;
   core::Rng rng_;
-  core::FixedVector<core::Vec3> rays_;  // unit ray per pixel, camera body frame
-  core::FixedVector<float> axis_cos_;   // cosine between the ray and the optical axis
+  DepthRenderer renderer_;
+  core::FixedVector<float> noise_;           // standard normal samples
+  core::FixedVector<std::uint32_t> colour_;  // packed BGR per face id (+1 "nothing") and light
+  core::FixedVector<std::uint16_t> light_;   // per column of the current row: light level
+  SensorFaults faults_;
   core::TimeNs period_;
   std::int64_t next_index_;  // frame k is exposed at k * period_
   std::uint32_t sequence_ = 0;
@@ -125,12 +183,14 @@ class SimImu final : public Imu {
  public:
   SimImu(const SimImuConfig& cfg, const Clock& clock, const SimBody& body);
   [[nodiscard]] core::Status read(std::span<ImuSample> out, std::size_t& count) override;
+  SensorFaults& faults() { return faults_; }
 
  private:
   SimImuConfig cfg_;
   const Clock& clock_;
   const SimBody& body_;
   core::Rng rng_;
+  SensorFaults faults_;
   core::TimeNs period_;
   std::int64_t next_index_;  // sample k is taken at k * period_
 };

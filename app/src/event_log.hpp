@@ -1,0 +1,67 @@
+#pragma once
+// What the robot noticed and did, in order: the evidence for the report's fault reactions.
+// Tasks on any rate-group thread record into a fixed array (a slot is claimed with one atomic
+// add); the report reads it after the loop has stopped.
+#include <atomic>
+#include <cstdint>
+
+#include "strider/core/arena.hpp"
+#include "strider/core/fixed_vector.hpp"
+#include "strider/core/time.hpp"
+
+namespace strider::app {
+
+enum class EventKind : std::uint8_t {
+  kSensorStale,       // subject: sensor
+  kSensorRecovered,   // subject: sensor
+  kMalformedScan,     // subject: sensor; first of a run of scans with impossible ranges
+  kPoseJump,          // value: metres of disagreement with wheel odometry
+  kBusOff,
+  kBusRecovered,
+  kDriveLost,         // value: node id
+  kDriveFailed,       // value: node id
+  kDriveOperational,  // value: node id
+  kEstopPressed,
+  kEstopReleased,
+  kSafeStop,          // subject: reason
+  kResume,
+  kRobotAtRest,       // the true speed fell below 2 cm/s (simulation ground truth)
+  kRouteDone,
+};
+const char* event_name(EventKind k);
+
+struct Event {
+  core::TimeNs at = 0;
+  EventKind kind = EventKind::kSafeStop;
+  const char* subject = "";
+  double value = 0.0;
+};
+
+class EventLog {
+ public:
+  [[nodiscard]] bool init(core::Arena& arena, std::size_t capacity) {
+    return events_.init(arena, capacity) && events_.resize(capacity);
+  }
+  void record(core::TimeNs at, EventKind kind, const char* subject = "", double value = 0.0) {
+    const std::size_t i = next_.fetch_add(1, std::memory_order_relaxed);
+    if (i >= events_.size()) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    events_[i] = Event{at, kind, subject, value};
+  }
+  // Valid once every recording thread has stopped.
+  [[nodiscard]] std::size_t size() const {
+    const std::size_t n = next_.load(std::memory_order_acquire);
+    return n < events_.size() ? n : events_.size();
+  }
+  [[nodiscard]] const Event& operator[](std::size_t i) const { return events_[i]; }
+  [[nodiscard]] std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  core::FixedVector<Event> events_;
+  std::atomic<std::size_t> next_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+};
+
+}  // namespace strider::app

@@ -1,0 +1,341 @@
+#include "strider/hal/canopen/cia402_master.hpp"
+
+#include <cmath>
+
+namespace strider::hal::canopen {
+
+namespace {
+constexpr core::TimeNs kRetryPause = core::from_ms(1000);
+constexpr core::TimeNs kFaultResetPause = core::from_ms(500);
+}  // namespace
+
+const char* phase_name(DrivePhase p) {
+  switch (p) {
+    case DrivePhase::kWaitBoot:
+      return "waiting for boot-up";
+    case DrivePhase::kConfiguring:
+      return "configuring";
+    case DrivePhase::kEnabling:
+      return "enabling";
+    case DrivePhase::kOperational:
+      return "operational";
+    case DrivePhase::kLost:
+      return "lost (heartbeat)";
+    case DrivePhase::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+core::Status Cia402Master::init(CanBus& bus, std::span<const DriveSpec> drives,
+                                const MasterConfig& config) {
+  if (drives.empty() || drives.size() > kMaxDrives) {
+    return {core::StatusCode::kInvalidArgument, "between 1 and 8 drives per master"};
+  }
+  bus_ = &bus;
+  cfg_ = config;
+  count_ = drives.size();
+  for (std::size_t i = 0; i < count_; ++i) {
+    Drive& d = drives_[i];
+    d = Drive{};
+    d.spec = drives[i];
+    if (d.spec.node_id < 1 || d.spec.node_id > 127 || d.spec.counts_per_rad <= 0.0) {
+      return {core::StatusCode::kInvalidArgument, "drive node id or counts per radian"};
+    }
+    const std::uint8_t id = d.spec.node_id;
+    const std::uint32_t rpdo = kRpdo1 + id, tpdo1 = kTpdo1 + id, tpdo2 = kTpdo2 + id;
+    const Step steps[] = {
+        {kProducerHeartbeat, 0, 2, cfg_.drive_heartbeat_ms},
+        {kConsumerHeartbeat, 1, 4,
+         static_cast<std::uint32_t>(cfg_.host_node_id) << 16 | cfg_.host_heartbeat_timeout_ms},
+        {kModesOfOperation, 0, 1, static_cast<std::uint8_t>(cfg_.mode)},
+        {kProfileAcceleration, 0, 4, cfg_.profile_accel},
+        {kProfileDeceleration, 0, 4, cfg_.profile_accel},
+        // RPDO1: controlword + target velocity, acted on at receipt.
+        {kRpdoComm, 1, 4, kPdoDisabled | rpdo},
+        {kRpdoMap, 0, 1, 0},
+        {kRpdoMap, 1, 4, map_entry(kControlword, 0, 16)},
+        {kRpdoMap, 2, 4, map_entry(kTargetVelocity, 0, 32)},
+        {kRpdoMap, 0, 1, 2},
+        {kRpdoComm, 2, 1, 255},
+        {kRpdoComm, 1, 4, rpdo},
+        // TPDO1: statusword + velocity actual, on every SYNC.
+        {kTpdoComm, 1, 4, kPdoDisabled | tpdo1},
+        {kTpdoMap, 0, 1, 0},
+        {kTpdoMap, 1, 4, map_entry(kStatusword, 0, 16)},
+        {kTpdoMap, 2, 4, map_entry(kVelocityActual, 0, 32)},
+        {kTpdoMap, 0, 1, 2},
+        {kTpdoComm, 2, 1, 1},
+        {kTpdoComm, 1, 4, tpdo1},
+        // TPDO2: position actual, on every SYNC.
+        {kTpdoComm + 1, 1, 4, kPdoDisabled | tpdo2},
+        {kTpdoMap + 1, 0, 1, 0},
+        {kTpdoMap + 1, 1, 4, map_entry(kPositionActual, 0, 32)},
+        {kTpdoMap + 1, 0, 1, 1},
+        {kTpdoComm + 1, 2, 1, 1},
+        {kTpdoComm + 1, 1, 4, tpdo2},
+    };
+    static_assert(std::size(steps) <= kMaxSteps);
+    for (const Step& s : steps) d.steps[d.step_count++] = s;
+  }
+  started_ = false;
+  return core::Status::ok();
+}
+
+void Cia402Master::command(std::span<const double> wheel_velocity, bool enable) {
+  enable_ = enable;
+  for (std::size_t i = 0; i < count_; ++i) {
+    drives_[i].target = i < wheel_velocity.size() && enable ? wheel_velocity[i] : 0.0;
+  }
+}
+
+void Cia402Master::send(const CanFrame& f) {
+  if (!bus_->send(f).is_ok()) ++counters_.tx_failures;
+}
+
+void Cia402Master::enter(Drive& d, DrivePhase p, core::TimeNs now) {
+  d.status.phase = p;
+  d.phase_since = now;
+  d.sdo_pending = false;
+  d.tries = 0;
+  if (p == DrivePhase::kConfiguring) d.step = 0;
+  if (p == DrivePhase::kEnabling) d.transition_since = now;
+}
+
+void Cia402Master::restart(Drive& d, core::TimeNs now) {
+  d.last_heartbeat = -1;
+  d.status.feedback_stamp = -1;
+  d.have_position = false;
+  send(nmt_frame(NmtCommand::kResetCommunication, d.spec.node_id));
+  enter(d, DrivePhase::kWaitBoot, now);
+}
+
+void Cia402Master::handle(const CanFrame& f, core::TimeNs now) {
+  ++counters_.frames_rx;
+  if ((f.flags & (CanFrame::kError | CanFrame::kRemote | CanFrame::kExtended)) != 0) return;
+  const std::uint32_t fn = f.id & 0x780;
+  const auto node = static_cast<std::uint8_t>(f.id & 0x7F);
+  Drive* d = nullptr;
+  for (std::size_t i = 0; i < count_; ++i) {
+    if (drives_[i].spec.node_id == node) d = &drives_[i];
+  }
+  if (d == nullptr || node == 0) return;
+  DriveStatus& st = d->status;
+  if (fn == kHeartbeat) {
+    if (f.dlc < 1) {
+      ++counters_.malformed;
+      return;
+    }
+    if (f.data[0] == static_cast<std::uint8_t>(NmtState::kBootUp)) {
+      if (st.phase != DrivePhase::kWaitBoot) ++counters_.boots;  // it rebooted on its own
+      enter(*d, DrivePhase::kConfiguring, now);
+      d->last_heartbeat = -1;
+      d->have_position = false;
+      return;
+    }
+    d->last_heartbeat = now;
+    if (st.phase == DrivePhase::kLost) restart(*d, now);  // back: configure from scratch
+    return;
+  }
+  if (fn == kEmcy) {
+    if (f.dlc < 3) {
+      ++counters_.malformed;
+      return;
+    }
+    ++counters_.emcy;
+    st.last_emcy = get_u16(f.data);
+    return;
+  }
+  if (fn == kTpdo1) {
+    if (f.dlc < 6) {
+      ++counters_.malformed;
+      return;
+    }
+    st.statusword = get_u16(f.data);
+    st.power = decode_statusword(st.statusword);
+    const auto raw = static_cast<std::int32_t>(get_u32(f.data + 2));
+    st.velocity = d->spec.direction * raw / d->spec.counts_per_rad;
+    st.feedback_stamp = now;
+    return;
+  }
+  if (fn == kTpdo2) {
+    if (f.dlc < 4) {
+      ++counters_.malformed;
+      return;
+    }
+    const auto raw = static_cast<std::int32_t>(get_u32(f.data));
+    if (d->have_position) {
+      // Unwrap the 32-bit encoder register: the difference is taken modulo 2^32.
+      const auto delta = static_cast<std::int32_t>(static_cast<std::uint32_t>(raw) -
+                                                   static_cast<std::uint32_t>(d->last_raw_position));
+      st.position += d->spec.direction * delta / d->spec.counts_per_rad;
+    }
+    d->last_raw_position = raw;
+    d->have_position = true;
+    return;
+  }
+  if (fn == kSdoResponse) {
+    if (f.dlc != 8 || !d->sdo_pending || st.phase != DrivePhase::kConfiguring) {
+      ++counters_.sdo_mismatched;
+      return;
+    }
+    const Step& s = d->steps[d->step];
+    if (get_u16(f.data + 1) != s.index || f.data[3] != s.sub) {
+      ++counters_.sdo_mismatched;  // stale reply to an earlier request, or another object
+      return;
+    }
+    if (f.data[0] == kSdoAbort) {
+      ++counters_.sdo_aborts;
+      st.last_abort = get_u32(f.data + 4);
+      enter(*d, DrivePhase::kFailed, now);
+      return;
+    }
+    if (f.data[0] != kSdoDownloadResponse) {
+      ++counters_.sdo_mismatched;
+      return;
+    }
+    d->sdo_pending = false;
+    d->tries = 0;
+    if (++d->step == d->step_count) {
+      send(nmt_frame(NmtCommand::kStart, node));
+      enter(*d, DrivePhase::kEnabling, now);
+    }
+  }
+}
+
+void Cia402Master::advance(Drive& d, core::TimeNs now) {
+  DriveStatus& st = d.status;
+  switch (st.phase) {
+    case DrivePhase::kWaitBoot:
+      if (now - d.phase_since > cfg_.boot_timeout) enter(d, DrivePhase::kFailed, now);
+      return;
+    case DrivePhase::kFailed:
+    case DrivePhase::kLost:
+      if (now - d.phase_since > kRetryPause) restart(d, now);
+      return;
+    case DrivePhase::kConfiguring: {
+      if (d.sdo_pending && now - d.sdo_sent > cfg_.sdo_timeout) {
+        ++counters_.sdo_timeouts;
+        d.sdo_pending = false;
+        if (++d.tries > cfg_.sdo_retries) {
+          st.last_abort = kAbortTimeout;
+          enter(d, DrivePhase::kFailed, now);
+          return;
+        }
+      }
+      if (!d.sdo_pending) {
+        const Step& s = d.steps[d.step];
+        send(sdo_download(d.spec.node_id, s.index, s.sub, s.value, s.size));
+        d.sdo_pending = true;
+        d.sdo_sent = now;
+      }
+      break;
+    }
+    case DrivePhase::kEnabling:
+    case DrivePhase::kOperational:
+      break;
+  }
+  if (d.last_heartbeat >= 0 && now - d.last_heartbeat > cfg_.drive_heartbeat_timeout) {
+    ++counters_.heartbeat_losses;
+    // A drive that stopped beating may still be listening and still turning its wheel: order
+    // it out of operational (CiA 402 drives quick-stop on that) before giving up on it.
+    send(nmt_frame(NmtCommand::kStop, d.spec.node_id));
+    enter(d, DrivePhase::kLost, now);
+    return;
+  }
+  if (st.phase == DrivePhase::kConfiguring) return;
+
+  // Power state machine: one transition per command, toward operation enabled when enabled,
+  // toward switched on (no torque) otherwise.
+  const PowerState p = st.feedback_stamp >= 0 ? st.power : PowerState::kNotReadyToSwitchOn;
+  if (p != d.transition_from) {
+    d.transition_from = p;
+    d.transition_since = now;
+  }
+  std::uint16_t cw = d.controlword;
+  bool settled = false;
+  switch (p) {
+    case PowerState::kSwitchOnDisabled:
+      cw = kCwShutdown;
+      break;
+    case PowerState::kReadyToSwitchOn:
+      cw = kCwSwitchOn;
+      settled = !enable_;
+      break;
+    case PowerState::kSwitchedOn:
+      cw = enable_ ? kCwEnableOperation : kCwSwitchOn;
+      settled = !enable_;
+      break;
+    case PowerState::kOperationEnabled:
+      cw = enable_ ? kCwEnableOperation : kCwSwitchOn;
+      settled = enable_;
+      break;
+    case PowerState::kQuickStopActive:
+      cw = kCwDisableVoltage;
+      break;
+    case PowerState::kFault:
+      // Fault reset acts on a rising edge of bit 7: low first, then high, then wait.
+      if ((d.controlword & kCwFaultReset) != 0) {
+        cw = kCwDisableVoltage;
+      } else if (now - d.transition_since >= kFaultResetPause || d.controlword != kCwDisableVoltage) {
+        cw = kCwFaultReset;
+        ++counters_.fault_resets;
+      }
+      break;
+    case PowerState::kFaultReactionActive:
+    case PowerState::kNotReadyToSwitchOn:
+      settled = true;  // the drive is busy (or silent): nothing to command yet
+      break;
+  }
+  if (!settled && now - d.transition_since > cfg_.transition_timeout) {
+    ++counters_.transition_timeouts;
+    d.transition_since = now;
+  }
+  d.controlword = cw;
+  st.phase = p == PowerState::kOperationEnabled ? DrivePhase::kOperational : DrivePhase::kEnabling;
+
+  CanFrame f;
+  f.id = kRpdo1 + d.spec.node_id;
+  f.dlc = 6;
+  put_u16(f.data, cw);
+  const double counts = enable_ && p == PowerState::kOperationEnabled
+                            ? d.target * d.spec.counts_per_rad * d.spec.direction
+                            : 0.0;
+  const double clamped = std::fmax(-2147483647.0, std::fmin(2147483647.0, counts));
+  put_u32(f.data + 2, static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(clamped))));
+  send(f);
+}
+
+void Cia402Master::update(core::TimeNs now) {
+  CanFrame f;
+  if (!started_) {
+    // Whatever arrived before the master started is history: reset every drive and start.
+    while (bus_->receive(f).is_ok()) ++counters_.frames_rx;
+    for (std::size_t i = 0; i < count_; ++i) restart(drives_[i], now);
+    next_host_heartbeat_ = now;
+    started_ = true;
+  }
+  while (bus_->receive(f).is_ok()) handle(f, now);
+  for (std::size_t i = 0; i < count_; ++i) advance(drives_[i], now);
+  CanFrame sync;
+  sync.id = kSync;
+  sync.dlc = 0;
+  send(sync);
+  if (now >= next_host_heartbeat_) {
+    next_host_heartbeat_ = now + cfg_.host_heartbeat_period;
+    send(heartbeat_frame(cfg_.host_node_id, NmtState::kOperational));
+  }
+}
+
+bool Cia402Master::all_operational(core::TimeNs now) const {
+  for (std::size_t i = 0; i < count_; ++i) {
+    const DriveStatus& s = drives_[i].status;
+    if (s.phase != DrivePhase::kOperational || s.feedback_stamp < 0 ||
+        now - s.feedback_stamp > cfg_.feedback_timeout) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace strider::hal::canopen

@@ -1,0 +1,286 @@
+// The CANopen CiA 402 pair: the simulated drive's protocol and power state machine on its own,
+// driven byte by byte, and Strider's master bringing four of them up, following targets and
+// surviving heartbeat loss, bus-off and a drive reboot.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "strider/hal/canopen/cia402_master.hpp"
+#include "strider/hal/canopen/protocol.hpp"
+#include "strider/hal/sim/sim_can.hpp"
+#include "strider/hal/sim/sim_cia402.hpp"
+#include "strider/hal/sim/sim_clock.hpp"
+
+namespace strider::hal {
+namespace {
+
+namespace co = canopen;
+using core::from_ms;
+using sim::SimCanBus;
+using sim::SimCanNetwork;
+using sim::SimCia402Drive;
+using sim::SimClock;
+
+struct Bench {
+  core::Arena arena{"t"};
+  SimClock clock;
+  SimCanNetwork net{clock};
+  SimCanBus* host = net.attach(arena, 512);
+  SimCia402Drive drive;
+  Bench() {
+    sim::SimDriveConfig c;
+    c.node_id = 5;
+    drive.attach(c, net.attach(arena, 64));
+    drive.power_on(clock.now());
+  }
+  // Advance the drive by `ms` milliseconds in 1 ms steps.
+  void run(int ms, bool power = true) {
+    for (int i = 0; i < ms; ++i) {
+      clock.advance(from_ms(1));
+      drive.step(clock.now(), 0.001, power);
+    }
+  }
+  std::vector<CanFrame> drain() {
+    std::vector<CanFrame> out;
+    CanFrame f;
+    while (host->receive(f).is_ok()) out.push_back(f);
+    return out;
+  }
+  // One expedited SDO exchange; returns the reply.
+  CanFrame sdo(const CanFrame& request) {
+    drain();
+    EXPECT_TRUE(host->send(request).is_ok());
+    run(1);
+    for (const CanFrame& f : drain()) {
+      if (f.id == co::kSdoResponse + 5) return f;
+    }
+    ADD_FAILURE() << "no SDO reply";
+    return {};
+  }
+  void write(std::uint16_t index, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
+    const CanFrame r = sdo(co::sdo_download(5, index, sub, v, size));
+    ASSERT_EQ(r.data[0], co::kSdoDownloadResponse) << std::hex << index << " abort "
+                                                   << co::get_u32(r.data + 4);
+  }
+  std::uint32_t abort_of(const CanFrame& r) {
+    EXPECT_EQ(r.data[0], co::kSdoAbort);
+    return co::get_u32(r.data + 4);
+  }
+  co::PowerState state() {
+    const CanFrame r = sdo(co::sdo_upload(5, co::kStatusword, 0));
+    return co::decode_statusword(co::get_u16(r.data + 4));
+  }
+};
+
+TEST(SimCia402Drive, BootsAndServesItsObjectDictionary) {
+  Bench b;
+  const std::vector<CanFrame> boot = b.drain();
+  ASSERT_EQ(boot.size(), 1U);
+  EXPECT_EQ(boot[0].id, 0x705U);  // boot-up: heartbeat COB-ID with state 0
+  EXPECT_EQ(boot[0].data[0], 0x00);
+  CanFrame r = b.sdo(co::sdo_upload(5, co::kDeviceType, 0));
+  EXPECT_EQ(r.data[0], 0x43);  // upload response, 4 bytes
+  EXPECT_EQ(co::get_u32(r.data + 4), 0x00020192U);
+  EXPECT_EQ(r.data[1], 0x00);
+  EXPECT_EQ(r.data[2], 0x10);
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_upload(5, 0x2345, 0))), co::kAbortNoObject);
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kStatusword, 0, 0, 2))), co::kAbortReadOnly);
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kModesOfOperation, 0, 7, 1))), co::kAbortRange);
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kControlword, 0, 6, 4))), co::kAbortLength);
+  // Mapping entries change only with the mapping off and the PDO disabled.
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kTpdoMap, 1, co::map_entry(0x6064, 0, 32), 4))),
+            co::kAbortDeviceState);
+  b.write(co::kTpdoComm, 1, co::kPdoDisabled | 0x185, 4);
+  b.write(co::kTpdoMap, 0, 0, 1);
+  b.write(co::kTpdoMap, 1, co::map_entry(co::kControlword, 0, 16), 4);  // not a TPDO object
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kTpdoMap, 0, 1, 1))), co::kAbortNotMappable);
+  // Another node's SDO is not answered.
+  b.drain();
+  ASSERT_TRUE(b.host->send(co::sdo_upload(6, co::kDeviceType, 0)).is_ok());
+  b.run(2);
+  EXPECT_TRUE(b.drain().empty());
+}
+
+TEST(SimCia402Drive, PowerStateMachineAndVelocity) {
+  Bench b;
+  EXPECT_EQ(b.state(), co::PowerState::kSwitchOnDisabled);
+  b.write(co::kModesOfOperation, 0, static_cast<std::uint8_t>(co::kModeProfileVelocity), 1);
+  // Operation is refused from switch on disabled: shutdown first.
+  b.write(co::kControlword, 0, co::kCwEnableOperation, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kSwitchOnDisabled);
+  b.write(co::kControlword, 0, co::kCwShutdown, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kReadyToSwitchOn);
+  b.write(co::kControlword, 0, co::kCwSwitchOn, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kSwitchedOn);
+  b.write(co::kControlword, 0, co::kCwEnableOperation, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kOperationEnabled);
+  b.write(co::kTargetVelocity, 0, 50000, 4);
+  b.run(1000);
+  EXPECT_NEAR(b.drive.velocity(), 50000.0, 500.0);  // ramp (200k/s^2) and lag have settled
+  const std::int32_t p0 = b.drive.position();
+  b.run(100);
+  EXPECT_NEAR(b.drive.position() - p0, 5000, 100);  // the encoder integrates the speed
+  // Quick stop ramps down, then the drive drops to switch on disabled by itself.
+  b.write(co::kControlword, 0, co::kCwQuickStop, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kQuickStopActive);
+  b.run(1000);
+  EXPECT_EQ(b.drive.velocity(), 0.0);
+  EXPECT_EQ(b.state(), co::PowerState::kSwitchOnDisabled);
+}
+
+TEST(SimCia402Drive, HostHeartbeatLossFaultsAndResetNeedsARisingEdge) {
+  Bench b;
+  b.write(co::kConsumerHeartbeat, 1, 100U << 16 | 200U, 4);  // watch node 100, 200 ms
+  b.write(co::kControlword, 0, co::kCwShutdown, 2);
+  b.write(co::kControlword, 0, co::kCwEnableOperation, 2);
+  ASSERT_EQ(b.state(), co::PowerState::kOperationEnabled);
+  ASSERT_TRUE(b.host->send(co::heartbeat_frame(100, co::NmtState::kOperational)).is_ok());
+  b.run(150);
+  EXPECT_EQ(b.state(), co::PowerState::kOperationEnabled);  // within the consumer time
+  b.run(100);  // silence past 200 ms
+  bool emcy = false;
+  for (const CanFrame& f : b.drain()) {
+    if (f.id == co::kEmcy + 5 && co::get_u16(f.data) == co::kEmcyHeartbeat) emcy = true;
+  }
+  EXPECT_TRUE(emcy);
+  EXPECT_EQ(b.state(), co::PowerState::kFault);
+  EXPECT_EQ(b.drive.counters().host_heartbeat_timeouts, 1U);
+  // Bit 7 held high does nothing; only a rising edge resets.
+  b.write(co::kControlword, 0, co::kCwFaultReset, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kSwitchOnDisabled);
+  b.write(co::kControlword, 0, co::kCwFaultReset | co::kCwShutdown, 2);
+  EXPECT_EQ(b.state(), co::PowerState::kReadyToSwitchOn);
+}
+
+TEST(SimCia402Drive, SafeTorqueOffDisablesAndReports) {
+  Bench b;
+  b.write(co::kModesOfOperation, 0, 3, 1);
+  b.write(co::kControlword, 0, co::kCwShutdown, 2);
+  b.write(co::kControlword, 0, co::kCwEnableOperation, 2);
+  b.write(co::kTargetVelocity, 0, 40000, 4);
+  b.run(500);
+  ASSERT_GT(b.drive.velocity(), 30000.0);
+  b.drain();
+  b.run(800, false);  // the motor-enable line drops
+  EXPECT_EQ(b.drive.power_state(), co::PowerState::kSwitchOnDisabled);
+  EXPECT_LT(std::fabs(b.drive.velocity()), 1000.0);  // coasting down, no torque
+  int emcy = 0;
+  for (const CanFrame& f : b.drain()) {
+    if (f.id == co::kEmcy + 5 && co::get_u16(f.data) == co::kEmcyPowerStage) ++emcy;
+  }
+  EXPECT_EQ(emcy, 1);  // reported once, not every step
+}
+
+// Strider's master with four simulated drives on one bus.
+struct Robot {
+  core::Arena arena{"t"};
+  SimClock clock;
+  SimCanNetwork net{clock};
+  SimCanBus* host = net.attach(arena, 512);
+  SimCia402Drive drives[4];
+  co::Cia402Master master;
+  static constexpr double kCountsPerRad = 38.3 * 2000 / (2 * M_PI);
+  Robot() {
+    co::DriveSpec specs[4];
+    for (int i = 0; i < 4; ++i) {
+      sim::SimDriveConfig c;
+      c.node_id = static_cast<std::uint8_t>(i + 1);
+      drives[i].attach(c, net.attach(arena, 64));
+      drives[i].power_on(0);
+      specs[i] = {c.node_id, kCountsPerRad, i < 2 ? 1 : -1};
+    }
+    EXPECT_TRUE(master.init(*host, specs, co::MasterConfig{}).is_ok());
+  }
+  // The drives step every millisecond, the master every 20 ms (the control rate group).
+  void run(int ms, double wheel = 0.0, bool enable = true) {
+    const double targets[4] = {wheel, wheel, wheel, wheel};
+    for (int i = 0; i < ms; ++i) {
+      clock.advance(from_ms(1));
+      for (SimCia402Drive& d : drives) d.step(clock.now(), 0.001, true);
+      if (clock.now() % from_ms(20) == 0) {
+        master.command(targets, enable);
+        master.update(clock.now());
+      }
+    }
+  }
+};
+
+TEST(Cia402Master, BringsDrivesUpAndFollowsTargets) {
+  Robot r;
+  r.run(2000, 0.0);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(r.drives[i].nmt_state(), co::NmtState::kOperational);
+    EXPECT_EQ(r.drives[i].power_state(), co::PowerState::kOperationEnabled);
+    EXPECT_EQ(r.master.status(i).phase, co::DrivePhase::kOperational);
+  }
+  EXPECT_EQ(r.master.counters().sdo_aborts, 0U);
+  EXPECT_EQ(r.master.counters().sdo_timeouts, 0U);
+  r.run(2000, 3.0);  // 3 rad/s at every wheel
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(r.master.status(i).velocity, 3.0, 0.05) << i;
+    // Mirrored motors: the right drives spin the other way in counts.
+    EXPECT_NEAR(r.drives[i].velocity(), (i < 2 ? 1 : -1) * 3.0 * Robot::kCountsPerRad, 600.0);
+  }
+  const double p0 = r.master.status(0).position;
+  r.run(1000, 3.0);
+  EXPECT_NEAR(r.master.status(0).position - p0, 3.0, 0.1);  // TPDO2 feedback, unwrapped
+  // Disabled: the drives hold switched on with no torque.
+  r.run(1000, 3.0, false);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.drives[i].power_state(), co::PowerState::kSwitchedOn);
+}
+
+TEST(Cia402Master, HeartbeatLossBusOffAndRebootAreRecovered) {
+  Robot r;
+  r.run(2000, 1.0);
+  ASSERT_TRUE(r.master.all_operational(r.clock.now()));
+  // Drive 3 goes silent: lost within the 350 ms timeout, back after it beats again.
+  r.drives[2].set_heartbeat_silenced(true);
+  r.run(500, 1.0);
+  EXPECT_EQ(r.master.status(2).phase, co::DrivePhase::kLost);
+  // Still listening, it was ordered out of operational and quick-stopped its wheel.
+  EXPECT_EQ(r.drives[2].nmt_state(), co::NmtState::kStopped);
+  r.run(400, 1.0);
+  EXPECT_EQ(r.drives[2].velocity(), 0.0);
+  EXPECT_FALSE(r.master.all_operational(r.clock.now()));
+  EXPECT_EQ(r.master.counters().heartbeat_losses, 1U);
+  r.drives[2].set_heartbeat_silenced(false);
+  r.run(3000, 1.0);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+  // Bus-off for 1.5 s: every drive loses the host heartbeat, stops and faults; all come back.
+  r.net.set_state(CanBusState::kBusOff);
+  r.run(1500, 1.0);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r.drives[i].power_state(), co::PowerState::kFault);
+  EXPECT_GT(r.master.counters().tx_failures, 0U);
+  r.net.set_state(CanBusState::kErrorActive);
+  r.run(4000, 1.0);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+  EXPECT_GT(r.master.counters().fault_resets, 0U);
+  // A drive that reboots by itself is configured again.
+  const auto boots = r.master.counters().boots;
+  r.drives[1].power_on(r.clock.now());
+  r.run(3000, 1.0);
+  EXPECT_EQ(r.master.counters().boots, boots + 1);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+  EXPECT_NEAR(r.master.status(1).velocity, 1.0, 0.05);
+}
+
+TEST(Cia402Master, StaleSdoRepliesAreRejected) {
+  Robot r;
+  // Inject a reply to an object the master never asked for while it configures.
+  r.run(30);
+  CanFrame bogus;
+  bogus.id = co::kSdoResponse + 1;
+  bogus.dlc = 8;
+  bogus.data[0] = co::kSdoDownloadResponse;
+  co::put_u16(bogus.data + 1, 0x1234);
+  SimCanBus* rogue = r.net.attach(r.arena, 4);
+  ASSERT_TRUE(rogue->send(bogus).is_ok());
+  r.run(2000);
+  EXPECT_GE(r.master.counters().sdo_mismatched, 1U);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+}
+
+}  // namespace
+}  // namespace strider::hal
