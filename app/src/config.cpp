@@ -626,7 +626,7 @@ FaultConfig read_fault(Reader& r, const RobotConfig& robot) {
     if (robot.spinning_lidar) names.push_back("spinning_lidar");
     if (!ranges_only && robot.rgbd) names.push_back("rgbd");
     if (!ranges_only) names.push_back("imu");
-    const std::string v = r.has("sensor") ? r.string("sensor") : (r.mark("sensor"), std::string());
+    std::string v = r.has("sensor") ? r.string("sensor") : (r.mark("sensor"), std::string());
     std::string list;
     for (const char* n : names) {
       if (v == n) return v;

@@ -78,7 +78,8 @@ EvalResult evaluate(const hal::sim::WorldSpec& world, const std::vector<XY>& tra
         visited([&](double x, double y) { return std::hypot(x - d.center[0], y - d.center[1]); }));
   }
   for (const hal::sim::StairSpec& s : world.stairs) {
-    stair_counted.push_back(visited([&](double x, double y) { return footprint_distance(s, x, y); }));
+    stair_counted.push_back(
+        visited([&](double x, double y) { return footprint_distance(s, x, y); }));
   }
   r.doors = score(
       world.doors.size(), std::move(doors), door_counted,
@@ -91,7 +92,9 @@ EvalResult evaluate(const hal::sim::WorldSpec& world, const std::vector<XY>& tra
       });
   r.stairs = score(
       world.stairs.size(), std::move(stairs), stair_counted,
-      [&](std::size_t g, const Detection& d) { return footprint_distance(world.stairs[g], d.x, d.y); },
+      [&](std::size_t g, const Detection& d) {
+        return footprint_distance(world.stairs[g], d.x, d.y);
+      },
       [&](std::size_t g, const Detection& d) {
         return in_grown_footprint(world.stairs[g], d.x, d.y, kStairFootprintMargin);
       });

@@ -12,10 +12,10 @@
 namespace strider::app {
 
 enum class EventKind : std::uint8_t {
-  kSensorStale,       // subject: sensor
-  kSensorRecovered,   // subject: sensor
-  kMalformedScan,     // subject: sensor; first of a run of scans with impossible ranges
-  kPoseJump,          // value: metres of disagreement with wheel odometry
+  kSensorStale,      // subject: sensor
+  kSensorRecovered,  // subject: sensor
+  kMalformedScan,    // subject: sensor; first of a run of scans with impossible ranges
+  kPoseJump,         // value: metres of disagreement with wheel odometry
   kBusOff,
   kBusRecovered,
   kDriveLost,         // value: node id
@@ -23,14 +23,14 @@ enum class EventKind : std::uint8_t {
   kDriveOperational,  // value: node id
   kEstopPressed,
   kEstopReleased,
-  kSafeStop,          // subject: reason
+  kSafeStop,  // subject: reason
   kResume,
-  kRobotAtRest,       // the true speed fell below 2 cm/s (simulation ground truth)
+  kRobotAtRest,  // the true speed fell below 2 cm/s (simulation ground truth)
   kRouteDone,
 };
 const char* event_name(EventKind k);
 
-struct Event {
+struct EventRecord {
   core::TimeNs at = 0;
   EventKind kind = EventKind::kSafeStop;
   const char* subject = "";
@@ -48,18 +48,18 @@ class EventLog {
       dropped_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    events_[i] = Event{at, kind, subject, value};
+    events_[i] = EventRecord{at, kind, subject, value};
   }
   // Valid once every recording thread has stopped.
   [[nodiscard]] std::size_t size() const {
     const std::size_t n = next_.load(std::memory_order_acquire);
     return n < events_.size() ? n : events_.size();
   }
-  [[nodiscard]] const Event& operator[](std::size_t i) const { return events_[i]; }
+  [[nodiscard]] const EventRecord& operator[](std::size_t i) const { return events_[i]; }
   [[nodiscard]] std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 
  private:
-  core::FixedVector<Event> events_;
+  core::FixedVector<EventRecord> events_;
   std::atomic<std::size_t> next_{0};
   std::atomic<std::uint64_t> dropped_{0};
 };

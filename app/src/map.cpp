@@ -29,7 +29,8 @@ void rect(cv::Mat& img, const View& v, double cx, double cy, double yaw, double 
   cv::Point pts[4];
   const double corners[4][2] = {{-hl, -hw}, {hl, -hw}, {hl, hw}, {-hl, hw}};
   for (int i = 0; i < 4; ++i) {
-    pts[i] = v.px(cx + c * corners[i][0] - s * corners[i][1], cy + s * corners[i][0] + c * corners[i][1]);
+    pts[i] = v.px(cx + c * corners[i][0] - s * corners[i][1],
+                  cy + s * corners[i][0] + c * corners[i][1]);
   }
   if (thickness < 0) {
     cv::fillConvexPoly(img, pts, 4, colour, cv::LINE_AA);
@@ -47,7 +48,8 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   const double scale = std::min(40.0, 2000.0 / std::max(wx, wy));
   const int margin = 60;  // pixels below the map for the legend
   const View v{w.min_x(), w.max_y(), scale};
-  const int cols = static_cast<int>(std::ceil(wx * scale)), rows = static_cast<int>(std::ceil(wy * scale));
+  const int cols = static_cast<int>(std::ceil(wx * scale)),
+            rows = static_cast<int>(std::ceil(wy * scale));
   cv::Mat img(rows + margin, cols, CV_8UC3, cv::Scalar(255, 255, 255));
 
   // Lidar hits between 0.1 and 2 m, darker where more points fell.
@@ -60,7 +62,8 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
       const double k = std::min(1.0, std::log1p(static_cast<double>(n)) / std::log(200.0));
       const auto shade = static_cast<int>(std::lround(200.0 - 170.0 * k));
       const cv::Point a = v.px(g.x0() + i * g.resolution(), g.y0() + (j + 1) * g.resolution());
-      cv::rectangle(img, cv::Rect(a.x, a.y, cell, cell), cv::Scalar(shade, shade, shade), cv::FILLED);
+      cv::rectangle(img, cv::Rect(a.x, a.y, cell, cell), cv::Scalar(shade, shade, shade),
+                    cv::FILLED);
     }
   }
 
@@ -68,19 +71,21 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   for (std::size_t i = 0; i < w.solid_count(); ++i) {
     const hal::sim::Solid& s = w.solid(i);
     const bool stair = s.kind == hal::sim::Surface::kStair;
-    const cv::Scalar colour = stair                                ? cv::Scalar(90, 160, 90)
+    const cv::Scalar colour = stair                               ? cv::Scalar(90, 160, 90)
                               : s.kind == hal::sim::Surface::kBox ? cv::Scalar(60, 110, 170)
                                                                   : cv::Scalar(140, 110, 80);
     rect(img, v, s.cx, s.cy, std::atan2(s.s, s.c), s.hx, s.hy, colour, 1);
   }
   const hal::sim::WorldSpec& ws = config_.world.spec;
   for (const hal::sim::DoorSpec& d : ws.doors) {
-    rect(img, v, d.center[0], d.center[1], d.yaw, 0.5 * d.width, 0.12, cv::Scalar(150, 150, 255), 1);
+    rect(img, v, d.center[0], d.center[1], d.yaw, 0.5 * d.width, 0.12, cv::Scalar(150, 150, 255),
+         1);
   }
   for (const hal::sim::StairSpec& st : ws.stairs) {
     const double len = st.steps * st.run;
-    rect(img, v, st.base[0] + 0.5 * len * std::cos(st.yaw), st.base[1] + 0.5 * len * std::sin(st.yaw),
-         st.yaw, 0.5 * len, 0.5 * st.width, cv::Scalar(120, 210, 120), 2);
+    rect(img, v, st.base[0] + 0.5 * len * std::cos(st.yaw),
+         st.base[1] + 0.5 * len * std::sin(st.yaw), st.yaw, 0.5 * len, 0.5 * st.width,
+         cv::Scalar(120, 210, 120), 2);
   }
 
   // The true path, start and goals.
@@ -115,14 +120,15 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   std::snprintf(text, sizeof text, "%.0f m", bar_m);
   cv::putText(img, text, cv::Point(16 + bar, base + 2), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::snprintf(text, sizeof text, "%s: %.1f m driven, %zu collisions, doors %zu / stairs %zu detected",
+  std::snprintf(text, sizeof text,
+                "%s: %.1f m driven, %zu collisions, doors %zu / stairs %zu detected",
                 ws.name.c_str(), p.plant.distance(), static_cast<std::size_t>(p.plant.collisions()),
                 p.door_detections.size(), p.stair_detections.size());
   cv::putText(img, text, cv::Point(10, base + 26), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   cv::putText(img, "path: blue   doors: red outline (truth), red fill (detected)   stairs: green",
-              cv::Point(std::min(cols - 10, 10 + bar + 70), base + 2), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+              cv::Point(std::min(cols - 10, 10 + bar + 70), base + 2), cv::FONT_HERSHEY_SIMPLEX,
+              0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   try {
     if (!cv::imwrite(path, img)) {
       error.set("cannot write %s", path.c_str());

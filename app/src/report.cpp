@@ -39,16 +39,16 @@ double seconds(const Parts& p, core::TimeNs t) {
 
 // The first event of `kind` at or after `from` (raw device time) matching `pred`, or nullptr.
 template <typename Pred>
-const Event* first_event(const EventLog& log, EventKind kind, core::TimeNs from, Pred pred) {
+const EventRecord* first_event(const EventLog& log, EventKind kind, core::TimeNs from, Pred pred) {
   for (std::size_t i = 0; i < log.size(); ++i) {
-    const Event& e = log[i];
+    const EventRecord& e = log[i];
     if (e.kind == kind && e.at >= from && pred(e)) return &e;
   }
   return nullptr;
 }
 
-const Event* first_event(const EventLog& log, EventKind kind, core::TimeNs from) {
-  return first_event(log, kind, from, [](const Event&) { return true; });
+const EventRecord* first_event(const EventLog& log, EventKind kind, core::TimeNs from) {
+  return first_event(log, kind, from, [](const EventRecord&) { return true; });
 }
 
 void write_faults(JsonWriter& j, const Parts& p) {
@@ -69,10 +69,10 @@ void write_faults(JsonWriter& j, const Parts& p) {
     }
     const core::TimeNs began = p.mission_t0 + r.began;
     const core::TimeNs ended = p.mission_t0 + (r.ended >= 0 ? r.ended : r.began);
-    const Event* detected = nullptr;
+    const EventRecord* detected = nullptr;
     std::string what;
     const EventLog& log = p.events;
-    auto same_sensor = [&](const Event& e) { return f.sensor == e.subject; };
+    auto same_sensor = [&](const EventRecord& e) { return f.sensor == e.subject; };
     switch (f.kind) {
       case FaultKind::kSensorDropout:
         detected = first_event(log, EventKind::kSensorStale, began, same_sensor);
@@ -93,7 +93,7 @@ void write_faults(JsonWriter& j, const Parts& p) {
         break;
       case FaultKind::kHeartbeatLoss:
         detected = first_event(log, EventKind::kDriveLost, began,
-                               [&](const Event& e) { return e.value == f.node; });
+                               [&](const EventRecord& e) { return e.value == f.node; });
         what = "drive " + std::to_string(f.node) + " declared lost (heartbeat timeout)";
         break;
       case FaultKind::kEstopPress:
@@ -108,16 +108,16 @@ void write_faults(JsonWriter& j, const Parts& p) {
     j.field("detected", detected != nullptr);
     if (detected != nullptr) j.field("detected_s", seconds(p, detected->at));
     if (f.kind != FaultKind::kPoseJump && f.kind != FaultKind::kEstopRelease) {
-      const Event* stop = first_event(log, EventKind::kSafeStop, began);
+      const EventRecord* stop = first_event(log, EventKind::kSafeStop, began);
       if (stop != nullptr && stop->at <= ended + core::from_seconds(2.0)) {
         j.field("safe_stop_s", seconds(p, stop->at));
         j.field("safe_stop_reason", stop->subject);
-        const Event* rest = first_event(log, EventKind::kRobotAtRest, stop->at);
+        const EventRecord* rest = first_event(log, EventKind::kRobotAtRest, stop->at);
         if (rest != nullptr) j.field("at_rest_s", seconds(p, rest->at));
         what += "; safe stop";
       }
     }
-    const Event* resume = first_event(log, EventKind::kResume, ended);
+    const EventRecord* resume = first_event(log, EventKind::kResume, ended);
     if (resume != nullptr) j.field("resumed_s", seconds(p, resume->at));
     j.field("reaction", detected != nullptr ? what : "not detected");
     j.end_object();
@@ -129,7 +129,7 @@ void write_events(JsonWriter& j, const Parts& p) {
   j.field("events_dropped", p.events.dropped());
   j.begin_array("events");
   for (std::size_t i = 0; i < p.events.size(); ++i) {
-    const Event& e = p.events[i];
+    const EventRecord& e = p.events[i];
     j.begin_object();
     j.field("t", seconds(p, e.at));
     j.field("event", event_name(e.kind));

@@ -18,7 +18,8 @@ bool RouteFollower::set_route(const Waypoint& start, const Waypoint* points, std
     const Waypoint& a = route_.back();
     const double d = std::hypot(points[i].x - a.x, points[i].y - a.y);
     if (d < 1e-6) continue;
-    if (!route_.push_back(points[i]) || !cumulative_.push_back(cumulative_.back() + d)) return false;
+    if (!route_.push_back(points[i]) || !cumulative_.push_back(cumulative_.back() + d))
+      return false;
   }
   length_ = cumulative_.back();
   segment_ = 0;

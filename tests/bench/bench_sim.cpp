@@ -94,8 +94,12 @@ void BM_RgbdFrame(benchmark::State& state) {
   Office o;
   const app::RgbdConfig& rc = *o.mission.robot.rgbd;
   hal::sim::SimRgbdConfig c;
-  c.intrinsics = {rc.width, rc.height, static_cast<float>(rc.fx), static_cast<float>(rc.fy),
-                  static_cast<float>(rc.cx), static_cast<float>(rc.cy)};
+  c.intrinsics = {rc.width,
+                  rc.height,
+                  static_cast<float>(rc.fx),
+                  static_cast<float>(rc.fy),
+                  static_cast<float>(rc.cx),
+                  static_cast<float>(rc.cy)};
   c.mount = rc.mount.pose();
   hal::sim::SimRgbdCamera cam(c, o.clock, o.world, o.body);
   if (!cam.init(o.arena)) std::abort();

@@ -63,10 +63,30 @@ TEST(ZeroAllocation, SteadyStateLoopOfTheDefaultMissionAllocatesNothing) {
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
   // Every task of the table ran inside the counted window.
   const Scheduler& s = runtime.scheduler();
-  ASSERT_GE(s.task_count(), 8U);
+  ASSERT_GE(s.task_count(), 9U);
   for (std::size_t t = 0; t < s.task_count(); ++t) {
     EXPECT_GT(s.task_stats(t).runs, 0U) << s.task(t).name;
   }
+}
+
+// The fault paths too: every kind of fault is injected, detected, logged and recovered from
+// (safe stops, drive loss and re-configuration over CANopen, malformed scans) without a single
+// allocation.
+TEST(ZeroAllocation, FaultScheduleAndRecoveryAllocateNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office_faults.yaml");
+  Runtime runtime(std::move(mission));
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(7, RunMode::kLockstep, err)) << err.text;
+  RunOptions options;
+  options.duration_s = 46.0;  // past the last scheduled fault (44 s)
+  options.seed = 7;
+  options.progress = false;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  const RunSummary summary = runtime.run(options, &hooks);
+  EXPECT_DOUBLE_EQ(summary.sim_time_s, 46.0);
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
 }
 
 }  // namespace

@@ -60,8 +60,8 @@ struct Bench {
   }
   void write(std::uint16_t index, std::uint8_t sub, std::uint32_t v, std::uint8_t size) {
     const CanFrame r = sdo(co::sdo_download(5, index, sub, v, size));
-    ASSERT_EQ(r.data[0], co::kSdoDownloadResponse) << std::hex << index << " abort "
-                                                   << co::get_u32(r.data + 4);
+    ASSERT_EQ(r.data[0], co::kSdoDownloadResponse)
+        << std::hex << index << " abort " << co::get_u32(r.data + 4);
   }
   std::uint32_t abort_of(const CanFrame& r) {
     EXPECT_EQ(r.data[0], co::kSdoAbort);
@@ -86,11 +86,13 @@ TEST(SimCia402Drive, BootsAndServesItsObjectDictionary) {
   EXPECT_EQ(r.data[2], 0x10);
   EXPECT_EQ(b.abort_of(b.sdo(co::sdo_upload(5, 0x2345, 0))), co::kAbortNoObject);
   EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kStatusword, 0, 0, 2))), co::kAbortReadOnly);
-  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kModesOfOperation, 0, 7, 1))), co::kAbortRange);
+  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kModesOfOperation, 0, 7, 1))),
+            co::kAbortRange);
   EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kControlword, 0, 6, 4))), co::kAbortLength);
   // Mapping entries change only with the mapping off and the PDO disabled.
-  EXPECT_EQ(b.abort_of(b.sdo(co::sdo_download(5, co::kTpdoMap, 1, co::map_entry(0x6064, 0, 32), 4))),
-            co::kAbortDeviceState);
+  EXPECT_EQ(
+      b.abort_of(b.sdo(co::sdo_download(5, co::kTpdoMap, 1, co::map_entry(0x6064, 0, 32), 4))),
+      co::kAbortDeviceState);
   b.write(co::kTpdoComm, 1, co::kPdoDisabled | 0x185, 4);
   b.write(co::kTpdoMap, 0, 0, 1);
   b.write(co::kTpdoMap, 1, co::map_entry(co::kControlword, 0, 16), 4);  // not a TPDO object
@@ -138,7 +140,7 @@ TEST(SimCia402Drive, HostHeartbeatLossFaultsAndResetNeedsARisingEdge) {
   ASSERT_TRUE(b.host->send(co::heartbeat_frame(100, co::NmtState::kOperational)).is_ok());
   b.run(150);
   EXPECT_EQ(b.state(), co::PowerState::kOperationEnabled);  // within the consumer time
-  b.run(100);  // silence past 200 ms
+  b.run(100);                                               // silence past 200 ms
   bool emcy = false;
   for (const CanFrame& f : b.drain()) {
     if (f.id == co::kEmcy + 5 && co::get_u16(f.data) == co::kEmcyHeartbeat) emcy = true;

@@ -24,9 +24,9 @@ std::vector<XY> short_path() {
 }
 
 TEST(Eval, MatchesWithinRadiusAndFootprint) {
-  const auto r = evaluate(two_doors_one_flight(), short_path(),
-                          {{2.4, 0.3, 0, 0.9, 0.9}},             // 0.5 m off door 0
-                          {{7.9, 2.0, 0, 5, 0.8}});               // 0.4 m past the flight's end
+  const auto r =
+      evaluate(two_doors_one_flight(), short_path(), {{2.4, 0.3, 0, 0.9, 0.9}},  // 0.5 m off door 0
+               {{7.9, 2.0, 0, 5, 0.8}});  // 0.4 m past the flight's end
   EXPECT_EQ(r.doors.tp, 1U);
   EXPECT_EQ(r.doors.fp, 0U);
   EXPECT_EQ(r.doors.fn, 0U);  // door 1 was never within 4 m: not counted
@@ -38,11 +38,11 @@ TEST(Eval, MatchesWithinRadiusAndFootprint) {
 
 TEST(Eval, TooFarDuplicatesAndRecessesAreFalsePositives) {
   const auto r = evaluate(two_doors_one_flight(), short_path(),
-                          {{2.0, 0.7, 0, 0.9, 0.9},    // 0.7 m away: no match
-                           {5.0, 0.0, 0, 0.9, 0.8},    // on the recess: not a door
-                           {2.1, 0.1, 0, 0.9, 0.5},    // matches door 0
-                           {2.0, 0.0, 0, 0.9, 0.4}},   // door 0 again: already matched
-                          {{8.1, 2.0, 0, 5, 0.9}});     // 0.6 m past the flight: outside the 0.5 m
+                          {{2.0, 0.7, 0, 0.9, 0.9},   // 0.7 m away: no match
+                           {5.0, 0.0, 0, 0.9, 0.8},   // on the recess: not a door
+                           {2.1, 0.1, 0, 0.9, 0.5},   // matches door 0
+                           {2.0, 0.0, 0, 0.9, 0.4}},  // door 0 again: already matched
+                          {{8.1, 2.0, 0, 5, 0.9}});   // 0.6 m past the flight: outside the 0.5 m
   EXPECT_EQ(r.doors.tp, 1U);
   EXPECT_EQ(r.doors.fp, 3U);
   EXPECT_DOUBLE_EQ(r.doors.precision(), 0.25);

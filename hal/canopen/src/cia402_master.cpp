@@ -166,8 +166,8 @@ void Cia402Master::handle(const CanFrame& f, core::TimeNs now) {
     const auto raw = static_cast<std::int32_t>(get_u32(f.data));
     if (d->have_position) {
       // Unwrap the 32-bit encoder register: the difference is taken modulo 2^32.
-      const auto delta = static_cast<std::int32_t>(static_cast<std::uint32_t>(raw) -
-                                                   static_cast<std::uint32_t>(d->last_raw_position));
+      const auto delta = static_cast<std::int32_t>(
+          static_cast<std::uint32_t>(raw) - static_cast<std::uint32_t>(d->last_raw_position));
       st.position += d->spec.direction * delta / d->spec.counts_per_rad;
     }
     d->last_raw_position = raw;
@@ -277,7 +277,8 @@ void Cia402Master::advance(Drive& d, core::TimeNs now) {
       // Fault reset acts on a rising edge of bit 7: low first, then high, then wait.
       if ((d.controlword & kCwFaultReset) != 0) {
         cw = kCwDisableVoltage;
-      } else if (now - d.transition_since >= kFaultResetPause || d.controlword != kCwDisableVoltage) {
+      } else if (now - d.transition_since >= kFaultResetPause ||
+                 d.controlword != kCwDisableVoltage) {
         cw = kCwFaultReset;
         ++counters_.fault_resets;
       }

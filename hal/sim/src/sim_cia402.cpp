@@ -76,7 +76,8 @@ std::uint16_t SimCia402Drive::statusword() const {
   std::uint16_t sw = co::encode_state(state_, voltage_);
   if (state_ != PowerState::kQuickStopActive) sw |= 0x20;  // bit 5: quick stop not active
   sw |= 0x200;                                             // bit 9: remote (bus controlled)
-  if (std::fabs(velocity_ - target_) < 0.02 * std::max(1.0, std::fabs(static_cast<double>(target_)))) {
+  if (std::fabs(velocity_ - target_) <
+      0.02 * std::max(1.0, std::fabs(static_cast<double>(target_)))) {
     sw |= 0x400;  // bit 10: target reached
   }
   return sw;
@@ -282,7 +283,8 @@ bool SimCia402Drive::od_write(std::uint16_t index, std::uint8_t sub, std::uint32
   }
   const bool rx = index == co::kRpdoComm || index == co::kRpdoMap;
   Pdo& p = rx ? rpdo_ : tpdo_[(index & 0xFF) == 0 ? 0 : 1];
-  if ((index & 0xFE00) == 0x1600 || (index & 0xFE00) == 0x1A00) return pdo_write(p, rx, sub, v, abort);
+  if ((index & 0xFE00) == 0x1600 || (index & 0xFE00) == 0x1A00)
+    return pdo_write(p, rx, sub, v, abort);
   if (sub == 1) {
     // The COB-ID may change only while the PDO is disabled (bit 31 set before and kept in
     // the write, or being set by it).
@@ -312,10 +314,9 @@ void SimCia402Drive::handle_sdo(const CanFrame& f) {
   co::put_u16(r.data + 1, index);
   r.data[3] = sub;
   std::uint32_t abort = 0;
-  const std::uint8_t ccs = cmd >> 5;
-  if (f.dlc != 8) {
-    abort = co::kAbortCommand;
-  } else if (ccs == 1) {  // download
+  // Command specifier; a request of the wrong length counts as an invalid command.
+  const std::uint8_t ccs = f.dlc == 8 ? static_cast<std::uint8_t>(cmd >> 5) : 0xFF;
+  if (ccs == 1) {  // download
     const bool expedited = (cmd & 0x02) != 0;
     const bool sized = (cmd & 0x01) != 0;
     if (!expedited) {
@@ -424,7 +425,8 @@ void SimCia402Drive::handle(const CanFrame& f, core::TimeNs now) {
   if ((rpdo_.cob_id & co::kPdoDisabled) == 0 && f.id == (rpdo_.cob_id & 0x7FF)) {
     if (nmt_ != co::NmtState::kOperational) return;
     std::uint8_t need = 0;
-    for (std::uint8_t i = 0; i < rpdo_.count; ++i) need = static_cast<std::uint8_t>(need + (rpdo_.map[i] & 0xFF) / 8);
+    for (std::uint8_t i = 0; i < rpdo_.count; ++i)
+      need = static_cast<std::uint8_t>(need + (rpdo_.map[i] & 0xFF) / 8);
     if (f.dlc < need) return;  // too short for its mapping: ignored, as CiA 301 asks
     ++counters_.rpdos;
     std::uint8_t n = 0;
@@ -432,10 +434,11 @@ void SimCia402Drive::handle(const CanFrame& f, core::TimeNs now) {
       const std::uint32_t e = rpdo_.map[i];
       const std::uint8_t bytes = static_cast<std::uint8_t>((e & 0xFF) / 8);
       std::uint32_t v = 0;
-      for (std::uint8_t b = 0; b < bytes; ++b) v |= static_cast<std::uint32_t>(f.data[n++]) << (8 * b);
+      for (std::uint8_t b = 0; b < bytes; ++b)
+        v |= static_cast<std::uint32_t>(f.data[n++]) << (8 * b);
       std::uint32_t abort = 0;
-      (void)od_write(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8), v, bytes,
-                     abort);
+      (void)od_write(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8), v,
+                     bytes, abort);
     }
   }
 }
@@ -457,9 +460,9 @@ void SimCia402Drive::step(core::TimeNs now, double dt, bool power_stage) {
   // disabled and reports it once.
   voltage_ = power_stage;
   if (!power_stage) {
-    if (!sto_reported_ && (state_ == PowerState::kOperationEnabled ||
-                           state_ == PowerState::kSwitchedOn ||
-                           state_ == PowerState::kReadyToSwitchOn)) {
+    if (!sto_reported_ &&
+        (state_ == PowerState::kOperationEnabled || state_ == PowerState::kSwitchedOn ||
+         state_ == PowerState::kReadyToSwitchOn)) {
       emcy(co::kEmcyPowerStage, now);
       state_ = PowerState::kSwitchOnDisabled;
     }
@@ -492,8 +495,10 @@ void SimCia402Drive::step(core::TimeNs now, double dt, bool power_stage) {
   position_ += velocity_ * dt;
   if (position_ > 2147483647.0) position_ -= 4294967296.0;  // the encoder register wraps
   if (position_ < -2147483648.0) position_ += 4294967296.0;
-  if (state_ == PowerState::kQuickStopActive && velocity_ == 0.0) state_ = PowerState::kSwitchOnDisabled;
-  if (state_ == PowerState::kFaultReactionActive && (velocity_ == 0.0 || !torque)) state_ = PowerState::kFault;
+  if (state_ == PowerState::kQuickStopActive && velocity_ == 0.0)
+    state_ = PowerState::kSwitchOnDisabled;
+  if (state_ == PowerState::kFaultReactionActive && (velocity_ == 0.0 || !torque))
+    state_ = PowerState::kFault;
 
   // Heartbeat and timer-driven TPDOs.
   if (heartbeat_ms_ > 0 && now >= next_heartbeat_) {

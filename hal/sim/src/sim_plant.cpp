@@ -5,8 +5,8 @@
 namespace strider::hal::sim {
 
 namespace {
-constexpr double kTrajectoryStep = 0.2;     // m between recorded true poses
-constexpr double kTrajectoryTurn = 0.25;    // rad between recorded true poses
+constexpr double kTrajectoryStep = 0.2;   // m between recorded true poses
+constexpr double kTrajectoryTurn = 0.25;  // rad between recorded true poses
 }  // namespace
 
 core::Status SimPoseSource::read(PoseEstimate& out) {

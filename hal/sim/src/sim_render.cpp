@@ -146,8 +146,10 @@ void DepthRenderer::render(const core::Pose3& wc) {
   for (int r = 0; r < h; ++r) {
     const double yc = r + 0.5;
     // A missing plane has zero coefficients: it never wins.
-    const auto fa = static_cast<float>(fl.a), fb = static_cast<float>(fl.b * yc + fl.c + 0.5 * fl.a);
-    const auto ca = static_cast<float>(cl.a), cb = static_cast<float>(cl.b * yc + cl.c + 0.5 * cl.a);
+    const auto fa = static_cast<float>(fl.a),
+               fb = static_cast<float>(fl.b * yc + fl.c + 0.5 * fl.a);
+    const auto ca = static_cast<float>(cl.a),
+               cb = static_cast<float>(cl.b * yc + cl.c + 0.5 * cl.a);
     float* __restrict row = inv_.data() + static_cast<std::ptrdiff_t>(r) * w;
     std::uint32_t* __restrict ids = face_.data() + static_cast<std::ptrdiff_t>(r) * w;
     for (int c = 0; c < w; ++c) {

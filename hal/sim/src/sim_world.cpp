@@ -318,7 +318,7 @@ bool SimWorld::init(core::Arena& arena, const WorldSpec& spec, SpecError* error)
     int i0, j0, i1, j1;
     range(s, i0, j0, i1, j1);
     for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) ++counts[static_cast<std::size_t>(j * nx_ + i) + 1];
+      for (int i = i0; i <= i1; ++i) ++counts[cell(i, j) + 1];
     }
   }
   for (std::size_t k = 0; k < cells; ++k) counts[k + 1] += counts[k];
@@ -333,7 +333,7 @@ bool SimWorld::init(core::Arena& arena, const WorldSpec& spec, SpecError* error)
     range(solids[n], i0, j0, i1, j1);
     for (int j = j0; j <= j1; ++j) {
       for (int i = i0; i <= i1; ++i) {
-        cell_items_[fill[static_cast<std::size_t>(j * nx_ + i)]++] = static_cast<std::uint32_t>(n);
+        cell_items_[fill[cell(i, j)]++] = static_cast<std::uint32_t>(n);
       }
     }
   }
@@ -353,7 +353,7 @@ void SimWorld::vertical(const core::Vec3& o, double dz, double max_range, Hit& o
   const int i = static_cast<int>(std::floor((o.x - x0_) / cell_));
   const int j = static_cast<int>(std::floor((o.y - y0_) / cell_));
   if (i < 0 || j < 0 || i >= nx_ || j >= ny_) return;
-  const std::size_t k = static_cast<std::size_t>(j * nx_ + i);
+  const std::size_t k = cell(i, j);
   for (std::uint32_t n = cell_start_[k]; n < cell_start_[k + 1]; ++n) {
     const Solid& s = solids_[cell_items_[n]];
     const double qx = o.x - s.cx, qy = o.y - s.cy;
@@ -425,7 +425,7 @@ void SimWorld::cast_column(const core::Vec3& o, double ux, double uy,
     double tx = std::fabs(ux) > 1e-12 ? ((x0_ + (i + (ux > 0 ? 1 : 0)) * cell_) - o.x) / ux : kInf;
     double ty = std::fabs(uy) > 1e-12 ? ((y0_ + (j + (uy > 0 ? 1 : 0)) * cell_) - o.y) / uy : kInf;
     for (;;) {
-      const std::size_t k = static_cast<std::size_t>(j * nx_ + i);
+      const std::size_t k = cell(i, j);
       for (std::uint32_t m = cell_start_[k]; m < cell_start_[k + 1]; ++m) {
         const std::uint32_t id = cell_items_[m];
         if (sc.mailbox[id] == sc.stamp) continue;
@@ -507,7 +507,7 @@ bool SimWorld::collides(const Footprint& f, double height, std::size_t* which) c
   const int j1 = std::clamp(static_cast<int>(std::floor((f.cy + r - y0_) / cell_)), 0, ny_ - 1);
   for (int j = j0; j <= j1; ++j) {
     for (int i = i0; i <= i1; ++i) {
-      const std::size_t k = static_cast<std::size_t>(j * nx_ + i);
+      const std::size_t k = cell(i, j);
       for (std::uint32_t m = cell_start_[k]; m < cell_start_[k + 1]; ++m) {
         const Solid& s = solids_[cell_items_[m]];
         if (s.z0 >= height) continue;

@@ -23,7 +23,9 @@ struct Detection {
 
 struct ClassScore {
   std::size_t tp = 0, fp = 0, fn = 0, ignored = 0;
-  [[nodiscard]] double precision() const { return tp + fp == 0 ? 1.0 : double(tp) / double(tp + fp); }
+  [[nodiscard]] double precision() const {
+    return tp + fp == 0 ? 1.0 : double(tp) / double(tp + fp);
+  }
   [[nodiscard]] double recall() const { return tp + fn == 0 ? 1.0 : double(tp) / double(tp + fn); }
 };
 
@@ -39,7 +41,8 @@ struct XY {
   double x = 0, y = 0;
 };
 
-[[nodiscard]] EvalResult evaluate(const hal::sim::WorldSpec& world, const std::vector<XY>& trajectory,
-                                  std::vector<Detection> doors, std::vector<Detection> stairs);
+[[nodiscard]] EvalResult evaluate(const hal::sim::WorldSpec& world,
+                                  const std::vector<XY>& trajectory, std::vector<Detection> doors,
+                                  std::vector<Detection> stairs);
 
 }  // namespace strider::app

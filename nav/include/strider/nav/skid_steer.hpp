@@ -10,9 +10,9 @@
 namespace strider::nav {
 
 struct SkidSteer {
-  double wheel_radius = 0.11;     // m
-  double effective_track = 0.6;   // m
-  double max_wheel_speed = 7.0;   // rad/s: the drives' limit
+  double wheel_radius = 0.11;    // m
+  double effective_track = 0.6;  // m
+  double max_wheel_speed = 7.0;  // rad/s: the drives' limit
 
   struct Wheels {
     double left = 0.0, right = 0.0;  // rad/s

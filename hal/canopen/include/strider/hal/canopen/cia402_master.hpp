@@ -26,7 +26,7 @@ struct DriveSpec {
 struct MasterConfig {
   std::uint8_t host_node_id = 100;
   core::TimeNs host_heartbeat_period = core::from_ms(100);
-  std::uint16_t drive_heartbeat_ms = 100;       // set in each drive's 0x1017
+  std::uint16_t drive_heartbeat_ms = 100;  // set in each drive's 0x1017
   core::TimeNs drive_heartbeat_timeout = core::from_ms(350);
   std::uint16_t host_heartbeat_timeout_ms = 350;  // set in each drive's 0x1016
   core::TimeNs sdo_timeout = core::from_ms(100);
@@ -34,7 +34,7 @@ struct MasterConfig {
   core::TimeNs boot_timeout = core::from_ms(1000);
   core::TimeNs transition_timeout = core::from_ms(500);
   core::TimeNs feedback_timeout = core::from_ms(100);  // TPDO older than this: no feedback
-  std::uint32_t profile_accel = 200000;                 // counts/s^2, 0x6083 / 0x6084
+  std::uint32_t profile_accel = 200000;                // counts/s^2, 0x6083 / 0x6084
   std::int8_t mode = kModeProfileVelocity;
 };
 

@@ -106,7 +106,7 @@ enum class PowerState : std::uint8_t {
 [[nodiscard]] const char* power_state_name(PowerState s);
 
 // EMCY error codes the simulated drive raises.
-inline constexpr std::uint16_t kEmcyHeartbeat = 0x8130;  // life guard / heartbeat error
+inline constexpr std::uint16_t kEmcyHeartbeat = 0x8130;   // life guard / heartbeat error
 inline constexpr std::uint16_t kEmcyPowerStage = 0x5441;  // safe torque off input
 
 // Little-endian field access on frame data.

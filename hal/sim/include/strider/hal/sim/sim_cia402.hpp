@@ -24,7 +24,7 @@ class SimCia402Drive {
  public:
   struct Pdo {
     std::uint32_t cob_id = canopen::kPdoDisabled;
-    std::uint8_t type = 255;          // 1..240: every n-th SYNC; 254 / 255: event timer
+    std::uint8_t type = 255;  // 1..240: every n-th SYNC; 254 / 255: event timer
     std::uint16_t event_ms = 0;
     std::uint8_t count = 0;
     std::uint32_t map[4] = {0, 0, 0, 0};
@@ -88,7 +88,7 @@ class SimCia402Drive {
   std::int32_t target_ = 0;
   std::uint32_t accel_ = 200000, decel_ = 200000;  // counts/s^2
   std::uint16_t heartbeat_ms_ = 0;
-  std::uint32_t consumer_ = 0;  // node << 16 | ms
+  std::uint32_t consumer_ = 0;   // node << 16 | ms
   core::TimeNs host_seen_ = -1;  // consumer armed by the first host heartbeat
   core::TimeNs next_heartbeat_ = 0;
   Pdo rpdo_{};

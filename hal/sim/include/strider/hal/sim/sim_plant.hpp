@@ -22,10 +22,10 @@
 namespace strider::hal::sim {
 
 struct OdometryErrors {
-  double scale_error = 0.0;       // fraction of distance (wheel radius error)
-  double yaw_drift = 0.0;         // rad per sqrt(m) random walk of heading error
-  double xy_noise = 0.0;          // m, white noise on each reported pose
-  double yaw_noise = 0.0;         // rad
+  double scale_error = 0.0;  // fraction of distance (wheel radius error)
+  double yaw_drift = 0.0;    // rad per sqrt(m) random walk of heading error
+  double xy_noise = 0.0;     // m, white noise on each reported pose
+  double yaw_noise = 0.0;    // rad
 };
 
 struct PlantWheel {
@@ -37,7 +37,7 @@ struct PlantWheel {
 
 struct PlantConfig {
   double wheel_radius = 0.11;
-  double effective_track = 0.6;  // track width x skid multiplier
+  double effective_track = 0.6;                  // track width x skid multiplier
   double half_length = 0.32, half_width = 0.25;  // collision footprint
   double collision_height = 0.5;                 // solids starting above this pass over the robot
   core::TimeNs step = core::from_ms(1);
@@ -95,7 +95,9 @@ class SimPlant final : public SimClock::Stepper {
 
   [[nodiscard]] double distance() const { return distance_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::uint64_t collisions() const { return collisions_; }
-  [[nodiscard]] const core::FixedVector<CollisionEvent>& collision_events() const { return collision_log_; }
+  [[nodiscard]] const core::FixedVector<CollisionEvent>& collision_events() const {
+    return collision_log_;
+  }
   [[nodiscard]] const core::FixedVector<TrajectoryPoint>& trajectory() const { return trajectory_; }
   [[nodiscard]] std::uint64_t trajectory_dropped() const { return trajectory_dropped_; }
   [[nodiscard]] std::uint64_t steps() const { return steps_; }

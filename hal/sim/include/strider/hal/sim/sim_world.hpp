@@ -85,7 +85,10 @@ class SimWorld {
   [[nodiscard]] static std::size_t count_solids(const WorldSpec& spec);
 
  private:
-  void add_solid(const Solid& s);
+  [[nodiscard]] std::size_t cell(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+           static_cast<std::size_t>(i);
+  }
   void vertical(const core::Vec3& origin, double dz, double max_range, Hit& out) const;
 
   core::FixedVector<Solid> solids_;
