@@ -81,6 +81,9 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
     rect(img, v, d.center[0], d.center[1], d.yaw, 0.5 * d.width, 0.12, cv::Scalar(150, 150, 255),
          1);
   }
+  for (const hal::sim::RecessSpec& r : ws.recesses) {  // not doors: outlined orange
+    rect(img, v, r.center[0], r.center[1], r.yaw, 0.5 * r.width, 0.12, cv::Scalar(40, 160, 240), 1);
+  }
   for (const hal::sim::StairSpec& st : ws.stairs) {
     const double len = st.steps * st.run;
     rect(img, v, st.base[0] + 0.5 * len * std::cos(st.yaw),
@@ -126,7 +129,9 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
                 p.door_detections.size(), p.stair_detections.size());
   cv::putText(img, text, cv::Point(10, base + 26), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
-  cv::putText(img, "path: blue   doors: red outline (truth), red fill (detected)   stairs: green",
+  cv::putText(img,
+              "path: blue   doors: red outline (truth), red fill (detected)   recesses: orange   "
+              "stairs: green",
               cv::Point(std::min(cols - 10, 10 + bar + 70), base + 2), cv::FONT_HERSHEY_SIMPLEX,
               0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   try {

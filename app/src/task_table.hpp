@@ -38,9 +38,9 @@ inline constexpr TaskRow kTaskTable[] = {
   {"navigate",       kControl,        20'000,       300,     0},
   {"drive",          kControl,        20'000,       300,     1},
   {"can_io",         kControl,        20'000,       600,     2},
-  {"scan_ingest",    kPerception,     25'000,     4'000,     0},
-  {"rgbd",           kPerception,     25'000,    12'000,     1},
-  {"lidar_ingest",   kPerception,    100'000,     8'000,     2},
+  {"scan_ingest",    kPerception,     25'000,     1'000,     0},
+  {"rgbd",           kPerception,     25'000,     3'000,     1},
+  {"lidar_ingest",   kPerception,    100'000,     5'000,     2},
   {"health",         kSlow,          100'000,       200,     0},
 };
 // clang-format on

@@ -5,6 +5,6 @@ mission:
   robot: ../robot/p3at_sim.yaml
   parameters: ../default.yaml
   world: ../worlds/office.yaml
-  duration: 180                 # simulated seconds at most; the run ends when the route is done
+  duration: 300                 # simulated seconds at most; the run ends when the route is done
   seed: 1
   speed: 0.3                    # m/s cruise along the route

@@ -15,3 +15,5 @@ strider_test(strider_unit_dependencies SOURCES test_dependencies.cpp
 strider_test(strider_unit_canopen SOURCES test_canopen.cpp
   LIBS strider::hal_sim strider::hal_canopen LABELS unit)
 strider_test(strider_unit_eval SOURCES test_eval.cpp LIBS strider::app LABELS unit)
+strider_test(strider_unit_plant SOURCES test_plant.cpp
+  LIBS strider::hal_sim strider::hal_canopen strider::nav LABELS unit)

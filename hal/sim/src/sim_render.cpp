@@ -68,6 +68,7 @@ bool DepthRenderer::init(core::Arena& arena, const CameraIntrinsics& k, const Si
 core::Vec3 DepthRenderer::face_normal(std::uint32_t face) const {
   if (face == floor_face_) return {0, 0, 1};
   if (face == floor_face_ + 1) return {0, 0, -1};
+  if (face >= no_face()) return {0, 0, 0};
   V3 c[4];
   core::Vec3 n;
   face_of(world_->solid(face / 6), static_cast<int>(face % 6), c, n);
@@ -142,7 +143,7 @@ void DepthRenderer::render(const core::Pose3& wc) {
   const Plane fl = has_floor ? plane_in_image(to_optical({0, 0, 1}), -t.z) : Plane{0, 0, 0};
   const double ceil = world_->ceiling();
   const Plane cl = ceil > t.z ? plane_in_image(to_optical({0, 0, -1}), t.z - ceil) : Plane{0, 0, 0};
-  const std::uint32_t floor_id = floor_face_, ceiling_id = floor_face_ + 1;
+  const std::uint32_t floor_id = floor_face_, ceiling_id = floor_face_ + 1, none = no_face();
   for (int r = 0; r < h; ++r) {
     const double yc = r + 0.5;
     // A missing plane has zero coefficients: it never wins.
@@ -158,7 +159,7 @@ void DepthRenderer::render(const core::Pose3& wc) {
       const float g = ca * u + cb;
       const float m = f > g ? f : g;
       row[c] = m > 0.0F ? m : 0.0F;
-      ids[c] = m <= 0.0F ? kNoFace : (f >= g ? floor_id : ceiling_id);
+      ids[c] = m <= 0.0F ? none : (f >= g ? floor_id : ceiling_id);
     }
   }
 

@@ -304,15 +304,15 @@ bool SimRgbdCamera::init(core::Arena& arena) {
   // Flat-shaded faces under a fixed overhead light: faces of different orientation (a riser and
   // its tread) differ in brightness, so step edges show as lines in the colour image.
   const std::uint32_t faces = renderer_.face_count();
-  if (!colour_.init(arena, (static_cast<std::size_t>(faces) + 1) * kLightLevels) ||
+  if (!colour_.init(arena, static_cast<std::size_t>(faces) * kLightLevels) ||
       !light_.init(arena, cfg_.intrinsics.width) || !light_.resize(cfg_.intrinsics.width) ||
       cfg_.intrinsics.width + 1 >= kNoiseTable || cfg_.intrinsics.width % 4 != 0) {
     return false;
   }
   const core::Vec3 light = core::Vec3{0.5, 0.3, 0.8} * (1.0 / std::sqrt(0.25 + 0.09 + 0.64));
-  for (std::uint32_t f = 0; f <= faces; ++f) {
-    std::uint8_t bgr[3] = {0, 0, 0};  // f == faces: nothing in view (black)
-    if (f < faces) {
+  for (std::uint32_t f = 0; f < faces; ++f) {
+    std::uint8_t bgr[3] = {0, 0, 0};  // no_face: nothing in view (black)
+    if (f != renderer_.no_face()) {
       Surface kind = f == renderer_.floor_face()       ? Surface::kFloor
                      : f == renderer_.floor_face() + 1 ? Surface::kCeiling
                                                        : world_.solid(f / 6).kind;
@@ -346,7 +346,6 @@ void SimRgbdCamera::render(const core::Pose2& body, RgbdFrame& frame) {
   renderer_.render(body.to_pose3().compose(cfg_.mount));
   const float* __restrict inv = renderer_.inverse_depth();
   const std::uint32_t* __restrict face = renderer_.faces();
-  const std::uint32_t none = renderer_.face_count();
   const auto noise_k = static_cast<float>(cfg_.depth_noise_k);
   const float zmin = cfg_.range_min, zmax = cfg_.range_max;
   const float units = 1.0F / k.depth_scale;
@@ -387,20 +386,18 @@ void SimRgbdCamera::render(const core::Pose2& body, RgbdFrame& frame) {
     }
     // Colour: the face's shaded BGR at one of kLightLevels illuminations, precomputed; each
     // pixel is stored as four bytes (the fourth is overwritten by the next pixel), except the
-    // very last.
-    const bool last_row = v + 1 == k.height;
-    for (std::size_t u = 0; u < width; ++u) {
-      const std::uint32_t f = face[row + u];
-      const std::uint32_t px =
-          lit[(f == DepthRenderer::kNoFace ? none : f) * kLightLevels + light[u]];
-      std::uint8_t* out = colour_out + 3 * (row + u);
-      if (last_row && u + 1 == width) {
-        out[0] = static_cast<std::uint8_t>(px);
-        out[1] = static_cast<std::uint8_t>(px >> 8);
-        out[2] = static_cast<std::uint8_t>(px >> 16);
-      } else {
-        std::memcpy(out, &px, 4);  // little-endian: B, G, R, then a byte the next pixel owns
-      }
+    // very last pixel of the image.
+    const std::size_t n4 = v + 1 == k.height ? width - 1 : width;
+    for (std::size_t u = 0; u < n4; ++u) {
+      const std::uint32_t px = lit[face[row + u] * kLightLevels + light[u]];
+      std::memcpy(colour_out + 3 * (row + u), &px, 4);  // little-endian: B, G, R, (next)
+    }
+    if (n4 < width) {
+      const std::uint32_t px = lit[face[row + n4] * kLightLevels + light[n4]];
+      std::uint8_t* out = colour_out + 3 * (row + n4);
+      out[0] = static_cast<std::uint8_t>(px);
+      out[1] = static_cast<std::uint8_t>(px >> 8);
+      out[2] = static_cast<std::uint8_t>(px >> 16);
     }
   }
 }

@@ -15,17 +15,17 @@ namespace strider::hal::sim {
 
 class DepthRenderer {
  public:
-  static constexpr std::uint32_t kNoFace = 0xFFFFFFFFU;
-
   [[nodiscard]] bool init(core::Arena& arena, const CameraIntrinsics& k, const SimWorld& world);
   // world_from_cam: the camera body frame (x forward, y left, z up) in the world.
   void render(const core::Pose3& world_from_cam);
 
   [[nodiscard]] const float* inverse_depth() const { return inv_.data(); }
   [[nodiscard]] const std::uint32_t* faces() const { return face_.data(); }
-  // Face ids: solid * 6 + side (0 -x, 1 +x, 2 -y, 3 +y, 4 top, 5 bottom); then floor, ceiling.
+  // Face ids: solid * 6 + side (0 -x, 1 +x, 2 -y, 3 +y, 4 top, 5 bottom); then floor, ceiling
+  // and "nothing" (open sky) last, so a colour table indexed by face needs no test.
   [[nodiscard]] std::uint32_t floor_face() const { return floor_face_; }
-  [[nodiscard]] std::uint32_t face_count() const { return floor_face_ + 2; }
+  [[nodiscard]] std::uint32_t no_face() const { return floor_face_ + 2; }
+  [[nodiscard]] std::uint32_t face_count() const { return floor_face_ + 3; }
   // Unit outward normal of a face in the world frame.
   [[nodiscard]] core::Vec3 face_normal(std::uint32_t face) const;
 
