@@ -15,6 +15,7 @@ if(STRIDER_BUILD_TESTS)
 
   add_subdirectory(unit)
   add_subdirectory(integration)
+  add_subdirectory(fuzz)
 endif()
 if(STRIDER_BUILD_BENCH)
   add_subdirectory(bench)

@@ -79,6 +79,7 @@ void EstopTask::run(core::TimeNs now) {
   }
   first = false;
   pressed.store(active, std::memory_order_relaxed);
+  read_once.store(true, std::memory_order_release);
   hal::GpioEdge edge;
   while (input->read_edge(edge).is_ok()) {
   }
@@ -257,6 +258,8 @@ void DriveTask::run(core::TimeNs now) {
     const char* stale = health->stop_reason.load(std::memory_order_relaxed);
     if (stale != nullptr) reason = stale;  // the name of the stale sensor
   }
+  const bool line_read = estop == nullptr || estop->read_once.load(std::memory_order_acquire);
+  if (!line_read) reason = nullptr;  // not a stop yet: the start-up hold below covers it
   if (reason != stop_reason && events != nullptr) {
     if (reason != nullptr) {
       ++safe_stops;
@@ -266,9 +269,11 @@ void DriveTask::run(core::TimeNs now) {
     }
   }
   stop_reason = reason;
-  // Until the drives first come up the robot simply waits; afterwards a stop is a safe stop:
-  // the limiter ramps the command to zero at its deceleration limits.
-  const bool hold = reason != nullptr || !drives_up;
+  // Until the drives first come up and the e-stop line has been read the robot simply waits
+  // (the e-stop counts as pressed meanwhile, so the motors stay without torque); afterwards a
+  // stop is a safe stop: the limiter ramps the command to zero at its deceleration limits.
+  const bool starting = !drives_up || !line_read;
+  const bool hold = reason != nullptr || starting;
   command = limiter.update(now, hold);
   if (hold || limiter.timed_out()) ++stopped_cycles;
   const nav::SkidSteer::Wheels w = kinematics.inverse(command);

@@ -58,7 +58,8 @@ struct ImuTask {
 struct EstopTask {
   hal::GpioInput* input = nullptr;
   EventLog* events = nullptr;
-  std::atomic<bool> pressed{true};  // until the first good read says otherwise
+  std::atomic<bool> pressed{true};     // until the first good read says otherwise
+  std::atomic<bool> read_once{false};  // the line has been read (pressed or not) at least once
   std::uint64_t presses = 0;
   std::uint64_t read_failures = 0;
   core::TimeNs last_press = -1;
