@@ -29,8 +29,8 @@ struct CanopenHarness {
     dc.node_id = 2;
     drive.attach(dc, net.attach(arena, 256));
     drive.power_on(0);
-    const hal::canopen::DriveSpec specs[] = {{1, 1000.0, 1}, {2, 1000.0, 1}, {3, 1000.0, -1},
-                                             {4, 1000.0, -1}};
+    const hal::canopen::DriveSpec specs[] = {
+        {1, 1000.0, 1}, {2, 1000.0, 1}, {3, 1000.0, -1}, {4, 1000.0, -1}};
     (void)master.init(*host, specs, hal::canopen::MasterConfig{});
   }
 

@@ -24,8 +24,8 @@ std::vector<std::uint8_t> random_stream(core::Rng& rng, std::size_t frames) {
       f[1] = static_cast<std::uint8_t>(id >> 8);
       f[2] = static_cast<std::uint8_t>(rng.next() % 9);  // valid dlc, no flags
       if (rng.uniform() < 0.5) {
-        static constexpr std::uint8_t kCmds[] = {0x23, 0x27, 0x2B, 0x2F, 0x40, 0x43, 0x60, 0x80,
-                                                 0x00, 0x01, 0x81, 0x82};
+        static constexpr std::uint8_t kCmds[] = {0x23, 0x27, 0x2B, 0x2F, 0x40, 0x43,
+                                                 0x60, 0x80, 0x00, 0x01, 0x81, 0x82};
         f[3] = kCmds[rng.next() % std::size(kCmds)];
       }
     }
@@ -43,7 +43,8 @@ TEST(CanopenFuzz, RandomFramesNeitherCrashNorWedgeTheStack) {
     hal::CanFrame f;
     while (h.host->receive(f).is_ok()) {
     }
-    ASSERT_TRUE(h.injector->send(hal::canopen::sdo_upload(2, hal::canopen::kDeviceType, 0)).is_ok());
+    ASSERT_TRUE(
+        h.injector->send(hal::canopen::sdo_upload(2, hal::canopen::kDeviceType, 0)).is_ok());
     h.clock.advance(core::from_ms(1));
     h.drive.step(h.clock.now(), 0.001, true);
     bool answered = false;
