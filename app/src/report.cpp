@@ -107,9 +107,11 @@ void write_faults(JsonWriter& j, const Parts& p) {
     }
     j.field("detected", detected != nullptr);
     if (detected != nullptr) j.field("detected_s", seconds(p, detected->at));
+    bool stopped = false;
     if (f.kind != FaultKind::kPoseJump && f.kind != FaultKind::kEstopRelease) {
       const EventRecord* stop = first_event(log, EventKind::kSafeStop, began);
       if (stop != nullptr && stop->at <= ended + core::from_seconds(2.0)) {
+        stopped = true;
         j.field("safe_stop_s", seconds(p, stop->at));
         j.field("safe_stop_reason", stop->subject);
         const EventRecord* rest = first_event(log, EventKind::kRobotAtRest, stop->at);
@@ -117,8 +119,11 @@ void write_faults(JsonWriter& j, const Parts& p) {
         what += "; safe stop";
       }
     }
-    const EventRecord* resume = first_event(log, EventKind::kResume, ended);
-    if (resume != nullptr) j.field("resumed_s", seconds(p, resume->at));
+    // Resumed: the drive's first resume after the fault ended, for faults that stopped it.
+    if (stopped || f.kind == FaultKind::kEstopRelease) {
+      const EventRecord* resume = first_event(log, EventKind::kResume, ended);
+      if (resume != nullptr) j.field("resumed_s", seconds(p, resume->at));
+    }
     j.field("reaction", detected != nullptr ? what : "not detected");
     j.end_object();
   }

@@ -169,6 +169,9 @@ TEST(Run, FaultsAreInjectedDetectedAndSurvived) {
     if (kind != "pose_jump" && kind != "estop_press") {
       EXPECT_TRUE(f["resumed_s"]) << kind;
     }
+    if (kind == "pose_jump") {
+      EXPECT_FALSE(f["resumed_s"]);  // it never stopped the robot
+    }
   }
   EXPECT_EQ(find_fault(faults, "estop_press")["safe_stop_reason"].as<std::string>(),
             "e-stop pressed");
