@@ -396,6 +396,13 @@ RobotConfig read_robot(const std::string& file) {
     rc.sim.pose_xy_noise = od.number("xy_noise", 0.0, 1.0);
     rc.sim.pose_yaw_noise = od.number("yaw_noise", 0.0, 1.0);
     od.finish();
+    Reader rn = sm.child("range_noise");
+    rc.sim.range_sigma_near = rn.number("sigma_near", 0.0, 1.0);
+    rc.sim.range_sigma_far = rn.number("sigma_far", 0.0, 1.0);
+    rc.sim.range_near_limit = rn.number("near_limit", 0.0, 1000.0);
+    rc.sim.grazing_deg = rn.number("grazing_deg", 1.0, 90.0);
+    rn.finish();
+    rc.sim.depth_noise_k = sm.number("depth_noise_k", 0.0, 0.1);
     sm.finish();
   }
 

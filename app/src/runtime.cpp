@@ -94,12 +94,15 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   }
 
   // Sensors. Each gets its own noise stream derived from the mission seed.
+  const hal::sim::RangeNoise range_noise{rc.sim.range_sigma_near, rc.sim.range_sigma_far,
+                                         rc.sim.range_near_limit, rc.sim.grazing_deg};
   std::uint16_t sensor_id = 0;
   auto scanner = [&](std::optional<hal::sim::SimLaserScanner>& slot, const ScannerConfig& c,
                      const char* name) {
     hal::sim::SimScannerConfig sc;
     sc.info = scanner_info(c);
     sc.mount = c.mount.pose();
+    sc.noise = range_noise;
     sc.seed = seed * 1000 + sensor_id;
     slot.emplace(sc, dev_clock, p.world, p.body);
     return slot->init(p.hal_arena) &&
@@ -139,6 +142,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     lc.max_points_per_batch =
         c.channels * static_cast<std::uint32_t>(std::lround(360.0 / c.azimuth_step_deg));
     lc.mount = c.mount.pose();
+    lc.noise = range_noise;
     lc.seed = seed * 1000 + 10;
     p.lidar.emplace(lc, dev_clock, p.world, p.body);
     if (!p.lidar->init(p.hal_arena) || !p.lidar_task.init(p.perception_arena, *p.lidar, lc.mount)) {
@@ -162,6 +166,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     cc.rate_hz = static_cast<float>(c.rate_hz);
     cc.range_max = static_cast<float>(c.range_max);
     cc.mount = c.mount.pose();
+    cc.depth_noise_k = rc.sim.depth_noise_k;
     cc.seed = seed * 1000 + 20;
     p.rgbd.emplace(cc, dev_clock, p.world, p.body);
     if (!p.rgbd->init(p.hal_arena) || !p.camera_task.init(p.perception_arena, *p.rgbd)) {

@@ -82,6 +82,12 @@ robot:
       yaw_drift: 0.002          # rad per sqrt(m), random walk
       xy_noise: 0.002           # m per reported pose
       yaw_noise: 0.001          # rad per reported pose
+    range_noise:                # lidars: Gaussian range noise, lost grazing returns
+      sigma_near: 0.01          # m, up to near_limit
+      sigma_far: 0.03           # m, beyond it
+      near_limit: 10.0          # m
+      grazing_deg: 85.0         # returns meeting a surface beyond this from its normal are lost
+    depth_noise_k: 0.001        # RGB-D depth sigma = k * z^2 (m)
   gpio:
     estop:                      # normally-closed button to ground: pressed = line high
       backend: sim

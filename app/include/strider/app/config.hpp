@@ -104,6 +104,10 @@ struct RobotSimConfig {
   double odometry_yaw_drift = 0.0;  // rad per sqrt(m)
   double pose_xy_noise = 0.0;       // m
   double pose_yaw_noise = 0.0;      // rad
+  // Range sensors: sigma up to near_limit, sigma beyond it; returns lost beyond grazing_deg.
+  double range_sigma_near = 0.01, range_sigma_far = 0.03, range_near_limit = 10.0;
+  double grazing_deg = 85.0;
+  double depth_noise_k = 0.001;  // RGB-D depth sigma = k * z^2 (m)
 };
 
 struct GpioLineConfig {
