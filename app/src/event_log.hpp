@@ -28,7 +28,6 @@ enum class EventKind : std::uint8_t {
   kRobotAtRest,  // the true speed fell below 2 cm/s (simulation ground truth)
   kRouteDone,
 };
-const char* event_name(EventKind k);
 
 struct EventRecord {
   core::TimeNs at = 0;

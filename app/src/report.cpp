@@ -33,6 +33,42 @@ const char* surface_name(hal::sim::Surface k) {
 
 using Parts = Runtime::Parts;
 
+const char* event_name(EventKind k) {
+  switch (k) {
+    case EventKind::kSensorStale:
+      return "sensor_stale";
+    case EventKind::kSensorRecovered:
+      return "sensor_recovered";
+    case EventKind::kMalformedScan:
+      return "malformed_scan";
+    case EventKind::kPoseJump:
+      return "pose_jump";
+    case EventKind::kBusOff:
+      return "can_bus_off";
+    case EventKind::kBusRecovered:
+      return "can_bus_recovered";
+    case EventKind::kDriveLost:
+      return "drive_lost";
+    case EventKind::kDriveFailed:
+      return "drive_failed";
+    case EventKind::kDriveOperational:
+      return "drive_operational";
+    case EventKind::kEstopPressed:
+      return "estop_pressed";
+    case EventKind::kEstopReleased:
+      return "estop_released";
+    case EventKind::kSafeStop:
+      return "safe_stop";
+    case EventKind::kResume:
+      return "resume";
+    case EventKind::kRobotAtRest:
+      return "robot_at_rest";
+    case EventKind::kRouteDone:
+      return "route_done";
+  }
+  return "?";
+}
+
 double seconds(const Parts& p, core::TimeNs t) {
   return core::to_seconds(t - p.mission_t0);
 }
@@ -267,7 +303,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.begin_object(sl.name);
     j.field("scans", sl.scans);
     j.field("points", sl.points);
-    j.field("malformed_scans", sl.malformed);
+    j.field("malformed_scans", sl.malformed.count);
     j.end_object();
   }
   j.field("scan_invalid_returns", p.scan_task.projector.invalid_returns());
@@ -277,7 +313,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.field("batches", p.lidar_task.batches);
     j.field("sweeps", p.lidar_task.sweeps);
     j.field("points", p.lidar_task.points);
-    j.field("malformed_batches", p.lidar_task.malformed);
+    j.field("malformed_batches", p.lidar_task.malformed.count);
     j.end_object();
   }
   if (p.rgbd) {

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -204,6 +205,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   const double counts_per_rad = dc.counts_per_rad();
   hal::sim::PlantWheel wheels[hal::sim::SimPlant::kMaxWheels];
   hal::canopen::DriveSpec specs[hal::canopen::Cia402Master::kMaxDrives];
+  bool left[hal::canopen::Cia402Master::kMaxDrives] = {};
   std::size_t n_wheels = 0;
   for (int side = 0; side < 2; ++side) {
     for (std::uint8_t node : side == 0 ? dc.left : dc.right) {
@@ -215,7 +217,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       w.direction = dir;
       w.left = side == 0;
       specs[n_wheels] = {node, counts_per_rad, dir};
-      p.drive_task_left[n_wheels] = side == 0;
+      left[n_wheels] = side == 0;
       ++n_wheels;
     }
   }
@@ -262,7 +264,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   DriveTask& d = *p.drive_task;
   d.kinematics = {rc.base.wheel_radius, rc.base.track_width * rc.base.skid_multiplier,
                   1.2 * rc.base.limits.max_linear / rc.base.wheel_radius};
-  for (std::size_t i = 0; i < n_wheels; ++i) d.left[i] = p.drive_task_left[i];
+  std::copy(left, left + n_wheels, d.left);
   d.can = &p.can_task;
   d.estop = &p.estop_task;
   d.health = &p.health_task;

@@ -52,7 +52,6 @@ struct Runtime::Parts {
   std::atomic<bool> plant_run{false};
   core::TimeNs mission_t0 = 0;  // device-clock time the mission started at
   bool was_moving = false;
-  bool drive_task_left[hal::canopen::Cia402Master::kMaxDrives] = {};
 
   EventLog events;
   // Structures found by perception (the structure-detection issue fills these; empty before).

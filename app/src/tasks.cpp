@@ -6,42 +6,6 @@ namespace strider::app {
 
 namespace co = hal::canopen;
 
-const char* event_name(EventKind k) {
-  switch (k) {
-    case EventKind::kSensorStale:
-      return "sensor_stale";
-    case EventKind::kSensorRecovered:
-      return "sensor_recovered";
-    case EventKind::kMalformedScan:
-      return "malformed_scan";
-    case EventKind::kPoseJump:
-      return "pose_jump";
-    case EventKind::kBusOff:
-      return "can_bus_off";
-    case EventKind::kBusRecovered:
-      return "can_bus_recovered";
-    case EventKind::kDriveLost:
-      return "drive_lost";
-    case EventKind::kDriveFailed:
-      return "drive_failed";
-    case EventKind::kDriveOperational:
-      return "drive_operational";
-    case EventKind::kEstopPressed:
-      return "estop_pressed";
-    case EventKind::kEstopReleased:
-      return "estop_released";
-    case EventKind::kSafeStop:
-      return "safe_stop";
-    case EventKind::kResume:
-      return "resume";
-    case EventKind::kRobotAtRest:
-      return "robot_at_rest";
-    case EventKind::kRouteDone:
-      return "route_done";
-  }
-  return "?";
-}
-
 bool ImuTask::init(core::Arena& arena, hal::Imu& device, double rate_hz, core::TimeNs period) {
   imu = &device;
   // Room for every sample one task period produces, with margin for jitter.
@@ -74,10 +38,9 @@ void EstopTask::run(core::TimeNs now) {
     ++presses;
     last_press = now;
     if (events != nullptr) events->record(now, EventKind::kEstopPressed);
-  } else if (!active && was && !first && events != nullptr) {
+  } else if (!active && was && read_once.load(std::memory_order_relaxed) && events != nullptr) {
     events->record(now, EventKind::kEstopReleased);
   }
-  first = false;
   pressed.store(active, std::memory_order_relaxed);
   read_once.store(true, std::memory_order_release);
   hal::GpioEdge edge;
@@ -123,15 +86,7 @@ void ScanTask::run(core::TimeNs now) {
       const float r = scan.ranges[k];
       bad = std::isinf(r) || r < 0.0F;
     }
-    if (bad) {
-      ++s.malformed;
-      if (!s.in_malformed_run && events != nullptr) {
-        events->record(now, EventKind::kMalformedScan, s.name);
-      }
-      s.in_malformed_run = true;
-      continue;
-    }
-    s.in_malformed_run = false;
+    if (s.malformed.note(bad, now, events, s.name)) continue;
     ++s.scans;
     s.last_stamp = scan.stamp;
     const std::size_t first = projector.points().size();
@@ -161,15 +116,7 @@ void LidarTask::run(core::TimeNs now) {
       const hal::LidarPoint& p = batch.points[k];
       bad = !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z);
     }
-    if (bad) {
-      ++malformed;
-      if (!in_malformed_run && events != nullptr) {
-        events->record(now, EventKind::kMalformedScan, "spinning_lidar");
-      }
-      in_malformed_run = true;
-      continue;
-    }
-    in_malformed_run = false;
+    if (malformed.note(bad, now, events, "spinning_lidar")) continue;
     projector.clear();
     ++batches;
     if (batch.sweep_complete) ++sweeps;

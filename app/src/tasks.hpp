@@ -63,9 +63,23 @@ struct EstopTask {
   std::uint64_t presses = 0;
   std::uint64_t read_failures = 0;
   core::TimeNs last_press = -1;
-  bool first = true;
 
   void run(core::TimeNs now);
+};
+
+// Counts inputs dropped whole for impossible values, and logs the first of each run of them.
+struct MalformedRun {
+  std::uint64_t count = 0;
+  bool in_run = false;
+  // Returns `bad`, so a caller can write `if (run.note(...)) continue;`.
+  bool note(bool bad, core::TimeNs now, EventLog* events, const char* source) {
+    if (bad) {
+      ++count;
+      if (!in_run && events != nullptr) events->record(now, EventKind::kMalformedScan, source);
+    }
+    in_run = bad;
+    return bad;
+  }
 };
 
 struct ScannerSlot {
@@ -77,8 +91,7 @@ struct ScannerSlot {
   core::FixedVector<float> intensities;
   std::uint64_t scans = 0;
   std::uint64_t points = 0;
-  std::uint64_t malformed = 0;  // scans with impossible ranges (inf, negative), dropped whole
-  bool in_malformed_run = false;
+  MalformedRun malformed;  // scans with impossible ranges (inf, negative), dropped whole
   core::TimeNs last_stamp = -1;
 };
 
@@ -108,8 +121,7 @@ struct LidarTask {
   std::uint64_t batches = 0;
   std::uint64_t sweeps = 0;
   std::uint64_t points = 0;
-  std::uint64_t malformed = 0;
-  bool in_malformed_run = false;
+  MalformedRun malformed;  // batches with non-finite points, dropped whole
   core::TimeNs last_stamp = -1;
 
   [[nodiscard]] bool init(core::Arena& arena, hal::SpinningLidar& lidar,

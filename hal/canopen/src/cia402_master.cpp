@@ -1,6 +1,7 @@
 #include "strider/hal/canopen/cia402_master.hpp"
 
 #include <cmath>
+#include <initializer_list>
 
 namespace strider::hal::canopen {
 
@@ -43,40 +44,35 @@ core::Status Cia402Master::init(CanBus& bus, std::span<const DriveSpec> drives,
       return {core::StatusCode::kInvalidArgument, "drive node id or counts per radian"};
     }
     const std::uint8_t id = d.spec.node_id;
-    const std::uint32_t rpdo = kRpdo1 + id, tpdo1 = kTpdo1 + id, tpdo2 = kTpdo2 + id;
-    const Step steps[] = {
-        {kProducerHeartbeat, 0, 2, cfg_.drive_heartbeat_ms},
-        {kConsumerHeartbeat, 1, 4,
-         static_cast<std::uint32_t>(cfg_.host_node_id) << 16 | cfg_.host_heartbeat_timeout_ms},
-        {kModesOfOperation, 0, 1, static_cast<std::uint8_t>(cfg_.mode)},
-        {kProfileAcceleration, 0, 4, cfg_.profile_accel},
-        {kProfileDeceleration, 0, 4, cfg_.profile_accel},
-        // RPDO1: controlword + target velocity, acted on at receipt.
-        {kRpdoComm, 1, 4, kPdoDisabled | rpdo},
-        {kRpdoMap, 0, 1, 0},
-        {kRpdoMap, 1, 4, map_entry(kControlword, 0, 16)},
-        {kRpdoMap, 2, 4, map_entry(kTargetVelocity, 0, 32)},
-        {kRpdoMap, 0, 1, 2},
-        {kRpdoComm, 2, 1, 255},
-        {kRpdoComm, 1, 4, rpdo},
-        // TPDO1: statusword + velocity actual, on every SYNC.
-        {kTpdoComm, 1, 4, kPdoDisabled | tpdo1},
-        {kTpdoMap, 0, 1, 0},
-        {kTpdoMap, 1, 4, map_entry(kStatusword, 0, 16)},
-        {kTpdoMap, 2, 4, map_entry(kVelocityActual, 0, 32)},
-        {kTpdoMap, 0, 1, 2},
-        {kTpdoComm, 2, 1, 1},
-        {kTpdoComm, 1, 4, tpdo1},
-        // TPDO2: position actual, on every SYNC.
-        {kTpdoComm + 1, 1, 4, kPdoDisabled | tpdo2},
-        {kTpdoMap + 1, 0, 1, 0},
-        {kTpdoMap + 1, 1, 4, map_entry(kPositionActual, 0, 32)},
-        {kTpdoMap + 1, 0, 1, 1},
-        {kTpdoComm + 1, 2, 1, 1},
-        {kTpdoComm + 1, 1, 4, tpdo2},
+    auto add = [&d](std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t v) {
+      d.steps[d.step_count++] = Step{index, sub, size, v};
     };
-    static_assert(std::size(steps) <= kMaxSteps);
-    for (const Step& s : steps) d.steps[d.step_count++] = s;
+    add(kProducerHeartbeat, 0, 2, cfg_.drive_heartbeat_ms);
+    add(kConsumerHeartbeat, 1, 4,
+        static_cast<std::uint32_t>(cfg_.host_node_id) << 16 | cfg_.host_heartbeat_timeout_ms);
+    add(kModesOfOperation, 0, 1, static_cast<std::uint8_t>(cfg_.mode));
+    add(kProfileAcceleration, 0, 4, cfg_.profile_accel);
+    add(kProfileDeceleration, 0, 4, cfg_.profile_accel);
+    // The CiA 301 remapping sequence: disable the PDO, zero its mapping count, write the
+    // entries, set the count, the transmission type, and enable it again.
+    auto map_pdo = [&add](std::uint16_t comm, std::uint16_t map, std::uint32_t cob,
+                          std::initializer_list<std::uint32_t> entries, std::uint8_t type) {
+      add(comm, 1, 4, kPdoDisabled | cob);
+      add(map, 0, 1, 0);
+      std::uint8_t sub = 0;
+      for (std::uint32_t e : entries) add(map, ++sub, 4, e);
+      add(map, 0, 1, sub);
+      add(comm, 2, 1, type);
+      add(comm, 1, 4, cob);
+    };
+    static_assert(kMaxSteps >= 5 + 7 + 7 + 6, "room for the whole start-up sequence");
+    // RPDO1: controlword + target velocity, acted on at receipt (type 255).
+    map_pdo(kRpdoComm, kRpdoMap, kRpdo1 + id,
+            {map_entry(kControlword, 0, 16), map_entry(kTargetVelocity, 0, 32)}, 255);
+    // TPDO1: statusword + velocity actual; TPDO2: position actual; both on every SYNC.
+    map_pdo(kTpdoComm, kTpdoMap, kTpdo1 + id,
+            {map_entry(kStatusword, 0, 16), map_entry(kVelocityActual, 0, 32)}, 1);
+    map_pdo(kTpdoComm + 1, kTpdoMap + 1, kTpdo2 + id, {map_entry(kPositionActual, 0, 32)}, 1);
   }
   started_ = false;
   return core::Status::ok();

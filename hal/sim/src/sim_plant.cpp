@@ -64,7 +64,6 @@ void SimPlant::step(core::TimeNs now) {
   }
   const double dt = core::to_seconds(now - last_);
   last_ = now;
-  ++steps_;
   const bool power = enable_->last_written();
   double left = 0.0, right = 0.0;
   int nl = 0, nr = 0;

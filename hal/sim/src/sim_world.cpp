@@ -43,13 +43,52 @@ bool opening_on_wall(const WallSpec& w, const double c[2], double yaw, double wi
          u - 0.5 * width >= -1e-9 && u + 0.5 * width <= f.len + 1e-9;
 }
 
+// An opening (door or recess) where it cuts one wall, in the wall's frame.
 struct Cut {
   double u0, u1, height;
   bool recess;
   double depth;
   double sigma;  // +1 when the recess opens on the wall's left side, -1 on its right
   std::uint16_t item;
+  [[nodiscard]] std::string key() const {
+    return (recess ? "recesses[" : "doors[") + std::to_string(item) + "]";
+  }
 };
+
+// Every door and recess on wall wi, sorted along it.
+std::vector<Cut> cuts_on_wall(const WorldSpec& spec, std::size_t wi) {
+  const WallSpec& w = spec.walls[wi];
+  const WallFrame f = frame_of(w);
+  std::vector<Cut> cuts;
+  for (std::size_t i = 0; i < spec.doors.size(); ++i) {
+    const DoorSpec& d = spec.doors[i];
+    if (!opening_on_wall(w, d.center, d.yaw, d.width)) continue;
+    double u = 0, v = 0;
+    to_wall(f, d.center, u, v);
+    cuts.push_back({u - 0.5 * d.width, u + 0.5 * d.width, d.height, false, 0.0, 1.0,
+                    static_cast<std::uint16_t>(i)});
+  }
+  for (std::size_t i = 0; i < spec.recesses.size(); ++i) {
+    const RecessSpec& r = spec.recesses[i];
+    if (!opening_on_wall(w, r.center, r.yaw, r.width)) continue;
+    double u = 0, v = 0;
+    to_wall(f, r.center, u, v);
+    // The recess's left normal against the wall's: which face the pocket opens on.
+    const double side = -std::sin(r.yaw) * f.nx + std::cos(r.yaw) * f.ny;
+    cuts.push_back({u - 0.5 * r.width, u + 0.5 * r.width, r.height, true, r.depth,
+                    side >= 0.0 ? 1.0 : -1.0, static_cast<std::uint16_t>(i)});
+  }
+  std::sort(cuts.begin(), cuts.end(), [](const Cut& a, const Cut& b) { return a.u0 < b.u0; });
+  return cuts;
+}
+
+// Whether an opening lies on some wall.
+bool on_some_wall(const WorldSpec& spec, const double center[2], double yaw, double width) {
+  for (const WallSpec& w : spec.walls) {
+    if (opening_on_wall(w, center, yaw, width)) return true;
+  }
+  return false;
+}
 
 void add_local(std::vector<Solid>& out, const WallFrame& f, double u0, double u1, double v0,
                double v1, double z0, double z1, Surface kind, std::uint16_t item) {
@@ -74,26 +113,7 @@ void build_wall(const WorldSpec& spec, std::size_t wi, std::vector<Solid>& out) 
   const WallFrame f = frame_of(w);
   const double t2 = 0.5 * w.thickness, h = w.height;
   const auto item = static_cast<std::uint16_t>(wi);
-  std::vector<Cut> cuts;
-  for (std::size_t i = 0; i < spec.doors.size(); ++i) {
-    const DoorSpec& d = spec.doors[i];
-    if (!opening_on_wall(w, d.center, d.yaw, d.width)) continue;
-    double u = 0, v = 0;
-    to_wall(f, d.center, u, v);
-    cuts.push_back({u - 0.5 * d.width, u + 0.5 * d.width, d.height, false, 0.0, 1.0,
-                    static_cast<std::uint16_t>(i)});
-  }
-  for (std::size_t i = 0; i < spec.recesses.size(); ++i) {
-    const RecessSpec& r = spec.recesses[i];
-    if (!opening_on_wall(w, r.center, r.yaw, r.width)) continue;
-    double u = 0, v = 0;
-    to_wall(f, r.center, u, v);
-    // The recess's left normal against the wall's: which face the pocket opens on.
-    const double side = -std::sin(r.yaw) * f.nx + std::cos(r.yaw) * f.ny;
-    cuts.push_back({u - 0.5 * r.width, u + 0.5 * r.width, r.height, true, r.depth,
-                    side >= 0.0 ? 1.0 : -1.0, static_cast<std::uint16_t>(i)});
-  }
-  std::sort(cuts.begin(), cuts.end(), [](const Cut& a, const Cut& b) { return a.u0 < b.u0; });
+  const std::vector<Cut> cuts = cuts_on_wall(spec, wi);
   // The slab runs half a thickness past each end so that corners close.
   double cursor = -t2;
   for (const Cut& c : cuts) {
@@ -213,17 +233,10 @@ bool CastScratch::init(core::Arena& arena, std::size_t solids, std::size_t max_r
          open.init(arena, max_rays) && open.resize(max_rays);
 }
 
-int wall_of_opening(const WorldSpec& spec, const double center[2], double yaw, double width) {
-  for (std::size_t i = 0; i < spec.walls.size(); ++i) {
-    if (opening_on_wall(spec.walls[i], center, yaw, width)) return static_cast<int>(i);
-  }
-  return -1;
-}
-
 SpecError validate(const WorldSpec& spec) {
   for (std::size_t i = 0; i < spec.doors.size(); ++i) {
     const DoorSpec& d = spec.doors[i];
-    if (wall_of_opening(spec, d.center, d.yaw, d.width) < 0) {
+    if (!on_some_wall(spec, d.center, d.yaw, d.width)) {
       return {"doors[" + std::to_string(i) + "]",
               "expected a door on a wall (centre within half the thickness of a wall's centre "
               "line, yaw along the wall, the opening inside the wall's length)"};
@@ -231,7 +244,7 @@ SpecError validate(const WorldSpec& spec) {
   }
   for (std::size_t i = 0; i < spec.recesses.size(); ++i) {
     const RecessSpec& r = spec.recesses[i];
-    if (wall_of_opening(spec, r.center, r.yaw, r.width) < 0) {
+    if (!on_some_wall(spec, r.center, r.yaw, r.width)) {
       return {"recesses[" + std::to_string(i) + "]",
               "expected a recess on a wall (centre within half the thickness of a wall's centre "
               "line, yaw along the wall, the pocket inside the wall's length)"};
@@ -239,40 +252,15 @@ SpecError validate(const WorldSpec& spec) {
   }
   // Openings on one wall must not overlap each other.
   for (std::size_t w = 0; w < spec.walls.size(); ++w) {
-    const WallFrame f = frame_of(spec.walls[w]);
-    struct Span {
-      double u0, u1;
-      std::string key;
-    };
-    std::vector<Span> spans;
-    for (std::size_t i = 0; i < spec.doors.size(); ++i) {
-      const DoorSpec& d = spec.doors[i];
-      if (!opening_on_wall(spec.walls[w], d.center, d.yaw, d.width)) continue;
-      double u = 0, v = 0;
-      to_wall(f, d.center, u, v);
-      spans.push_back({u - 0.5 * d.width, u + 0.5 * d.width, "doors[" + std::to_string(i) + "]"});
-    }
-    for (std::size_t i = 0; i < spec.recesses.size(); ++i) {
-      const RecessSpec& r = spec.recesses[i];
-      if (!opening_on_wall(spec.walls[w], r.center, r.yaw, r.width)) continue;
-      double u = 0, v = 0;
-      to_wall(f, r.center, u, v);
-      spans.push_back(
-          {u - 0.5 * r.width, u + 0.5 * r.width, "recesses[" + std::to_string(i) + "]"});
-    }
-    std::sort(spans.begin(), spans.end(), [](const Span& a, const Span& b) { return a.u0 < b.u0; });
-    for (std::size_t k = 1; k < spans.size(); ++k) {
-      if (spans[k].u0 < spans[k - 1].u1 - 1e-9) {
-        return {spans[k].key, "expected an opening that does not overlap " + spans[k - 1].key +
-                                  " on walls[" + std::to_string(w) + "]"};
+    const std::vector<Cut> cuts = cuts_on_wall(spec, w);
+    for (std::size_t k = 1; k < cuts.size(); ++k) {
+      if (cuts[k].u0 < cuts[k - 1].u1 - 1e-9) {
+        return {cuts[k].key(), "expected an opening that does not overlap " + cuts[k - 1].key() +
+                                   " on walls[" + std::to_string(w) + "]"};
       }
     }
   }
   return {};
-}
-
-std::size_t SimWorld::count_solids(const WorldSpec& spec) {
-  return build_solids(spec).size();
 }
 
 bool SimWorld::init(core::Arena& arena, const WorldSpec& spec, SpecError* error) {

@@ -100,7 +100,6 @@ class SimPlant final : public SimClock::Stepper {
   }
   [[nodiscard]] const core::FixedVector<TrajectoryPoint>& trajectory() const { return trajectory_; }
   [[nodiscard]] std::uint64_t trajectory_dropped() const { return trajectory_dropped_; }
-  [[nodiscard]] std::uint64_t steps() const { return steps_; }
 
  private:
   PlantConfig cfg_{};
@@ -123,7 +122,6 @@ class SimPlant final : public SimClock::Stepper {
   core::FixedVector<CollisionEvent> collision_log_;
   core::FixedVector<TrajectoryPoint> trajectory_;
   std::uint64_t trajectory_dropped_ = 0;
-  std::uint64_t steps_ = 0;
   void (*hook_)(void*, core::TimeNs) = nullptr;
   void* hook_ctx_ = nullptr;
 };

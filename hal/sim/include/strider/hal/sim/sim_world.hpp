@@ -81,9 +81,6 @@ class SimWorld {
   [[nodiscard]] double max_x() const { return x0_ + cell_ * nx_; }
   [[nodiscard]] double max_y() const { return y0_ + cell_ * ny_; }
 
-  // How many solids the spec builds into (to size arenas before init).
-  [[nodiscard]] static std::size_t count_solids(const WorldSpec& spec);
-
  private:
   [[nodiscard]] std::size_t cell(int i, int j) const {
     return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +

@@ -69,11 +69,6 @@ struct SpecError {
 // the thickness of its centre line, parallel, inside its length), recesses fit in their walls.
 [[nodiscard]] SpecError validate(const WorldSpec& spec);
 
-// The wall a door or recess sits on, or -1: centre within thickness / 2 + 2 cm of the centre
-// line, yaw parallel within 3 degrees, the opening inside the wall's length.
-[[nodiscard]] int wall_of_opening(const WorldSpec& spec, const double center[2], double yaw,
-                                  double width);
-
 // An oriented box footprint in the plane (the robot, a collision query).
 struct Footprint {
   double cx = 0, cy = 0, yaw = 0;
