@@ -15,15 +15,30 @@ perception:
     seconds: 180
     points_per_scan: 1080
     scans_per_second: 40
-  static_grid:                  # coarse static voxel array
+  static_grid:                  # coarse static voxel array, world frame
     min: [-200, -200, -5]
     max: [200, 200, 5]
     voxel: 0.5
-  rolling_grid:                 # fine rolling voxel array behind the robot
-    min: [0, -4, -0.05]
+    max_nodes: 262144           # voxel-node pool (occupied cells at once); empty: points dropped
+  rolling_grid:                 # fine rolling voxel array over the chunk behind the robot
+    min: [0, -4, -0.05]         # x, y: the size (centred on the chunk centre); z: world frame
     max: [8, 4, 1.45]
     voxel: 0.1
+    max_nodes: 32768            # node inventory (occupied voxels at once)
   alpha: 0.75                   # share of the rolling grid re-used on each roll
   chunk_overlap: 2.0            # t_olap, metres between chunk centres
+  min_motion:                   # keep a scan only after the robot moved this much
+    scanner:        {translation: 0.005, rotation_deg: 0.5}
+    spinning_lidar: {translation: 0.05, rotation_deg: 2.0}
+  chunk_step:                   # a chunk is built over several perception cycles, at most:
+    max_refill_points: 60000    # static-grid points looked at per cycle (~4-6 ms)
+    max_fits: 1500              # voxel fits per cycle (~3-5 ms)
+  planes:                       # per-voxel plane fits from the rolling grid's moments
+    radii: [0.15, 0.25, 0.40]   # m, neighbourhood half-widths
+    min_points: 6
+    max_curvature: 0.04         # lambda0 / trace above this: not planar
+    min_spread: 0.05            # lambda1 / lambda2 below this: a line
+    vertical_deg: 20.0          # normal within this of horizontal: vertical surface
+    horizontal_deg: 20.0        # normal within this of vertical: horizontal surface
 report:
   progress_period: 10.0         # simulated seconds between progress lines

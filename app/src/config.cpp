@@ -1,4 +1,5 @@
 #include "strider/app/config.hpp"
+#include "strider/perception/point_ring.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -485,15 +486,86 @@ ParamsConfig read_params(const std::string& file) {
     pt.seconds = ring.number("seconds", 1.0, 3600.0);
     pt.points_per_scan = static_cast<std::uint32_t>(ring.integer("points_per_scan", 1, 1'000'000));
     pt.scans_per_second = ring.number("scans_per_second", 0.1, 1000.0);
-    if (pt.capacity() > 200'000'000ULL) {
+    if (pt.capacity() > 200'000'000ULL || pt.capacity() == 0) {
       ring.fail("seconds",
                 "expected a ring of at most 200 M points, got " + std::to_string(pt.capacity()));
     }
     ring.finish();
-    p.streaming.static_grid = read_grid(pr.child("static_grid"), 5e7);
-    p.streaming.rolling_grid = read_grid(pr.child("rolling_grid"), 1e7);
+    {
+      Reader sg = pr.child("static_grid");
+      p.streaming.static_nodes = static_cast<std::uint32_t>(sg.integer("max_nodes", 1, 50'000'000));
+      p.streaming.static_grid = read_grid(sg, 5e7);
+      perception::PointCodec codec;
+      if (!codec.init(p.streaming.static_grid)) {
+        sg.fail("voxel",
+                "expected an extent whose points pack into 63 bits at voxel / 512 "
+                "precision (fewer cells or a larger voxel)");
+      }
+    }
+    {
+      Reader rg = pr.child("rolling_grid");
+      p.streaming.rolling_nodes =
+          static_cast<std::uint32_t>(rg.integer("max_nodes", 1, 10'000'000));
+      p.streaming.rolling_grid = read_grid(rg, 1e7);
+      const perception::GridExtent& g = p.streaming.rolling_grid;
+      if (g.cells(0) < 4 || g.cells(1) < 4) {
+        rg.fail("voxel", "expected at least 4 cells in x and y");
+      }
+    }
     p.streaming.alpha = pr.number("alpha", 0.5, 0.99);
     p.streaming.chunk_overlap = pr.number("chunk_overlap", 0.1, 50.0);
+    {
+      const perception::GridExtent& g = p.streaming.rolling_grid;
+      const double bound = (1.0 - p.streaming.alpha) * (g.max[0] - g.min[0]);
+      if (p.streaming.chunk_overlap > bound + 1e-9) {
+        pr.fail("chunk_overlap", "expected at most (1 - alpha) x the rolling grid's x size (" +
+                                     fmt_num(bound) + " m), so a chunk move is one bounded roll");
+      }
+    }
+    {
+      Reader mm = pr.child("min_motion");
+      auto gate = [&](const char* key) {
+        Reader one = mm.child(key);
+        perception::MotionGate gm;
+        gm.translation = one.number("translation", 0.0, 10.0);
+        gm.rotation = one.number("rotation_deg", 0.0, 180.0) * M_PI / 180.0;
+        one.finish();
+        return gm;
+      };
+      p.streaming.scanner_gate = gate("scanner");
+      p.streaming.lidar_gate = gate("spinning_lidar");
+      mm.finish();
+    }
+    {
+      Reader cs = pr.child("chunk_step");
+      p.streaming.chunk_step.max_refill_points =
+          static_cast<std::uint64_t>(cs.integer("max_refill_points", 1000, 100'000'000));
+      p.streaming.chunk_step.max_fits =
+          static_cast<std::uint32_t>(cs.integer("max_fits", 10, 10'000'000));
+      cs.finish();
+    }
+    {
+      Reader pl = pr.child("planes");
+      perception::PlaneParams& pp = p.streaming.planes;
+      const auto radii = pl.numbers<perception::PlaneParams::kRadii>("radii", 0.01, 5.0);
+      for (int i = 0; i < perception::PlaneParams::kRadii; ++i) {
+        pp.radii[i] = radii[static_cast<std::size_t>(i)];
+        if (i > 0 && pp.radii[i] <= pp.radii[i - 1]) {
+          pl.fail("radii", "expected radii in increasing order");
+        }
+      }
+      const double v = p.streaming.rolling_grid.voxel;
+      if (pp.radii[0] < 1.5 * v - 1e-9 || pp.radii[perception::PlaneParams::kRadii - 1] > 8.5 * v) {
+        pl.fail("radii", "expected radii from 1.5 to 8.5 rolling-grid voxels (" + fmt_num(1.5 * v) +
+                             " to " + fmt_num(8.5 * v) + " m)");
+      }
+      pp.min_points = static_cast<std::uint32_t>(pl.integer("min_points", 3, 100000));
+      pp.max_curvature = pl.number("max_curvature", 0.0, 1.0 / 3.0);
+      pp.min_spread = pl.number("min_spread", 0.0, 1.0);
+      pp.vertical_deg = pl.number("vertical_deg", 0.0, 45.0);
+      pp.horizontal_deg = pl.number("horizontal_deg", 0.0, 45.0);
+      pl.finish();
+    }
     pr.finish();
   }
   {

@@ -166,6 +166,71 @@ void write_faults(JsonWriter& j, const Parts& p) {
   j.end_array();
 }
 
+// The streaming architecture: what the ring holds and dropped, the grids' pools, the chunks.
+void write_stream(JsonWriter& j, const Parts& p) {
+  const perception::StreamMap& m = p.stream;
+  const perception::StreamCounters& c = m.counters();
+  j.begin_object("perception");
+  j.field("memory_bytes", static_cast<std::uint64_t>(m.bytes()));
+  j.begin_object("point_ring");
+  j.field("capacity", static_cast<std::uint64_t>(m.ring().capacity()));
+  j.field("points", m.size());
+  j.field("offered", c.offered);
+  j.field("stored", c.stored);
+  j.field("evicted", c.evicted);
+  j.field("outside_extent", c.outside);
+  j.field("pool_drops", c.pool_drops);
+  j.field("page_skips", c.page_skips);
+  j.end_object();
+  const perception::StaticGrid& sg = m.static_grid();
+  j.begin_object("static_grid");
+  j.field("cells", static_cast<std::uint64_t>(sg.cells()));
+  j.field("pool", static_cast<std::uint64_t>(sg.pool_size()));
+  j.field("nodes_used", static_cast<std::uint64_t>(sg.nodes_used()));
+  j.field("nodes_peak", static_cast<std::uint64_t>(sg.nodes_peak()));
+  j.field("pool_exhausted", sg.pool_exhausted());
+  j.end_object();
+  const perception::RollingGrid& rg = m.rolling();
+  const perception::RollingCounters& rc = rg.counters();
+  j.begin_object("rolling_grid");
+  j.field("inventory", static_cast<std::uint64_t>(rg.inventory()));
+  j.field("nodes_used", static_cast<std::uint64_t>(rg.nodes_used()));
+  j.field("nodes_peak", static_cast<std::uint64_t>(rg.nodes_peak()));
+  j.field("inventory_exhausted", rc.inventory_exhausted);
+  j.field("rolls_x", rc.rolls_x);
+  j.field("rolls_y", rc.rolls_y);
+  j.field("rebuilds", rc.resets);
+  j.field("clamped_moves", rc.clamped_moves);
+  j.field("slices_invalidated", rc.slices_invalidated);
+  j.field("refill_visited", rc.refill_visited);
+  j.field("refill_added", rc.refill_added);
+  j.field("fits", rc.fits);
+  j.end_object();
+  j.begin_object("chunks");
+  j.field("count", m.last_chunk().sequence);
+  j.field("queue", static_cast<std::uint64_t>(m.chunker().size()));
+  j.field("path_jumps", m.chunker().jumps());
+  if (m.last_chunk().sequence > 0) {
+    const perception::ChunkInfo& last = m.last_chunk();
+    j.begin_object("last");
+    j.field("x", last.cx);
+    j.field("y", last.cy);
+    j.field("t", core::to_seconds(last.stamp - p.mission_t0));
+    j.field("occupied_voxels", static_cast<std::uint64_t>(last.occupied));
+    j.field("fits", static_cast<std::uint64_t>(last.fits));
+    j.field("refill_added", last.refill_added);
+    j.field("steps", static_cast<std::uint64_t>(last.steps));
+    j.field("degraded", last.degraded);
+    j.end_object();
+  }
+  j.end_object();
+  j.begin_object("pose_history");
+  j.field("extrapolated", p.pose_history.extrapolated());
+  j.field("clamped", p.pose_history.clamped());
+  j.end_object();
+  j.end_object();
+}
+
 void write_events(JsonWriter& j, const Parts& p) {
   j.field("events_dropped", p.events.dropped());
   j.begin_array("events");
@@ -297,6 +362,8 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.field("refused_after_start", refused);
   j.end_object();
 
+  write_stream(j, p);
+
   j.begin_object("sensors");
   for (std::size_t i = 0; i < p.scan_task.count; ++i) {
     const ScannerSlot& sl = p.scan_task.slots[i];
@@ -304,8 +371,12 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.field("scans", sl.scans);
     j.field("points", sl.points);
     j.field("malformed_scans", sl.malformed.count);
+    j.field("kept_scans", sl.gate.accepted());
+    j.field("still_scans", sl.gate.rejected());
+    j.field("kept_points", sl.kept_points);
     j.end_object();
   }
+  j.field("scan_no_pose", p.scan_task.no_pose);
   j.field("scan_invalid_returns", p.scan_task.projector.invalid_returns());
   j.field("scan_read_errors", p.scan_task.read_errors);
   if (p.lidar) {
@@ -314,6 +385,10 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.field("sweeps", p.lidar_task.sweeps);
     j.field("points", p.lidar_task.points);
     j.field("malformed_batches", p.lidar_task.malformed.count);
+    j.field("kept_sweeps", p.lidar_task.gate.accepted());
+    j.field("still_sweeps", p.lidar_task.gate.rejected());
+    j.field("kept_points", p.lidar_task.kept_points);
+    j.field("no_pose", p.lidar_task.no_pose);
     j.end_object();
   }
   if (p.rgbd) {

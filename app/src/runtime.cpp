@@ -125,8 +125,27 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     error.set("init: scan projector");
     return false;
   }
+  // The streaming architecture (point ring, static and rolling voxel arrays, chunking) and the
+  // pose history that registers every point at its own time: 2 s at the perception rate.
+  if (!p.stream.init(p.perception_arena, config_.params.streaming)) {
+    error.set("init: %s: perception: the streaming buffers do not fit (%zu bytes reserved)",
+              config_.params.file.c_str(), p.perception_arena.bytes());
+    return false;
+  }
+  if (!p.pose_history.init(p.perception_arena, 80)) {
+    error.set("init: pose history");
+    return false;
+  }
   hal::PoseSource& pose_source = p.plant.pose_source();
-  p.scan_task.pose.source = &pose_source;
+  p.pose_feed_task.pose.source = &pose_source;
+  p.pose_feed_task.history = &p.pose_history;
+  p.chunk_task.stream = &p.stream;
+  p.chunk_task.history = &p.pose_history;
+  for (std::size_t i = 0; i < p.scan_task.count; ++i) {
+    p.scan_task.slots[i].gate.configure(config_.params.streaming.scanner_gate);
+  }
+  p.scan_task.history = &p.pose_history;
+  p.scan_task.stream = &p.stream;
   p.scan_task.map = &p.map;
   p.scan_task.events = &p.events;
 
@@ -150,7 +169,9 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       error.set("init: spinning lidar buffers");
       return false;
     }
-    p.lidar_task.pose.source = &pose_source;
+    p.lidar_task.history = &p.pose_history;
+    p.lidar_task.stream = &p.stream;
+    p.lidar_task.gate.configure(config_.params.streaming.lidar_gate);
     p.lidar_task.map = &p.map;
     p.lidar_task.events = &p.events;
   }
@@ -332,6 +353,10 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       fn = bind_task<CanTask, &CanTask::run>(p.can_task);
     else if (n == "drive")
       fn = bind_task<DriveTask, &DriveTask::run>(*p.drive_task);
+    else if (n == "pose_history")
+      fn = bind_task<PoseFeedTask, &PoseFeedTask::run>(p.pose_feed_task);
+    else if (n == "chunking")
+      fn = bind_task<ChunkTask, &ChunkTask::run>(p.chunk_task);
     else if (n == "scan_ingest") {
       if (p.scan_task.count == 0) continue;
       fn = bind_task<ScanTask, &ScanTask::run>(p.scan_task);
@@ -378,7 +403,9 @@ std::vector<MemoryRow> Runtime::memory_rows() const {
                           sizeof(p.lidar) + sizeof(p.rgbd) + sizeof(p.imu) + sizeof(p.estop_line) +
                           sizeof(p.motor_enable) + sizeof(p.plant);
   const std::size_t perception = p.perception_arena.bytes() + sizeof(p.scan_task) +
-                                 sizeof(p.lidar_task) + sizeof(p.camera_task) + sizeof(p.map);
+                                 sizeof(p.lidar_task) + sizeof(p.camera_task) + sizeof(p.map) +
+                                 sizeof(p.stream) + sizeof(p.pose_history) +
+                                 sizeof(p.pose_feed_task) + sizeof(p.chunk_task);
   const std::size_t nav =
       p.nav_arena.bytes() + sizeof(p.drive_task) + sizeof(p.nav_task) + sizeof(p.can_task);
   const std::size_t app = p.app_arena.bytes() + sizeof(Parts) -

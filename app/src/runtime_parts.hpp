@@ -58,6 +58,10 @@ struct Runtime::Parts {
   std::vector<Detection> door_detections;
   std::vector<Detection> stair_detections;
   perception::HitGrid map;
+  perception::StreamMap stream;
+  perception::PoseHistory pose_history;
+  PoseFeedTask pose_feed_task;
+  ChunkTask chunk_task;
   ImuTask imu_task;
   EstopTask estop_task;
   ScanTask scan_task;

@@ -38,9 +38,11 @@ inline constexpr TaskRow kTaskTable[] = {
   {"navigate",       kControl,        20'000,       300,     0},
   {"drive",          kControl,        20'000,       300,     1},
   {"can_io",         kControl,        20'000,       600,     2},
-  {"scan_ingest",    kPerception,     25'000,     1'000,     0},
-  {"rgbd",           kPerception,     25'000,     3'000,     1},
-  {"lidar_ingest",   kPerception,    100'000,     5'000,     2},
+  {"pose_history",   kPerception,     25'000,        50,     0},
+  {"scan_ingest",    kPerception,     25'000,     2'000,     1},
+  {"rgbd",           kPerception,     25'000,     3'000,     2},
+  {"lidar_ingest",   kPerception,    100'000,     7'000,     3},
+  {"chunking",       kPerception,     25'000,     8'000,     4},
   {"health",         kSlow,          100'000,       200,     0},
 };
 // clang-format on

@@ -66,9 +66,18 @@ bool ScanTask::add(core::Arena& arena, hal::LaserScanner& device, const core::Po
   return true;
 }
 
+void PoseFeedTask::run(core::TimeNs /*now*/) {
+  const hal::PoseEstimate& e = pose.read();
+  if (pose.valid) history->push(e.stamp, e.pose);
+}
+
+void ChunkTask::run(core::TimeNs now) {
+  if (history->size() == 0) return;
+  const core::Pose2 p = history->at(history->newest_stamp());
+  if (stream->update(p.x, p.y, now)) ++chunks;
+}
+
 void ScanTask::run(core::TimeNs now) {
-  projector.clear();
-  const core::Pose3 body = pose.read().pose.to_pose3();
   for (std::size_t i = 0; i < count; ++i) {
     ScannerSlot& s = slots[i];
     hal::LaserScan scan;
@@ -89,11 +98,17 @@ void ScanTask::run(core::TimeNs now) {
     if (s.malformed.note(bad, now, events, s.name)) continue;
     ++s.scans;
     s.last_stamp = scan.stamp;
-    const std::size_t first = projector.points().size();
-    s.points += projector.add_scan(s.device->info(), scan, body.compose(s.mount), s.sensor_id);
+    if (history->size() == 0) {
+      ++no_pose;
+      continue;
+    }
+    if (!s.gate.accept(history->at(scan.stamp))) continue;
+    projector.clear();
+    s.points += projector.add_scan(s.device->info(), scan, *history, s.mount, s.sensor_id);
+    const auto& pts = projector.points();
+    s.kept_points += stream->ingest(pts.data(), pts.size());
     if (map != nullptr) {
-      const auto& pts = projector.points();
-      for (std::size_t k = first; k < pts.size(); ++k) map->add(pts[k].x, pts[k].y, pts[k].z);
+      for (const perception::WorldPoint& w : pts) map->add(w.x, w.y, w.z);
     }
   }
 }
@@ -106,7 +121,6 @@ bool LidarTask::init(core::Arena& arena, hal::SpinningLidar& lidar, const core::
 }
 
 void LidarTask::run(core::TimeNs now) {
-  const core::Pose3 world_from_sensor = pose.read().pose.to_pose3().compose(mount);
   for (;;) {
     hal::LidarBatch batch;
     batch.points = {batch_points.data(), batch_points.size()};
@@ -117,13 +131,23 @@ void LidarTask::run(core::TimeNs now) {
       bad = !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z);
     }
     if (malformed.note(bad, now, events, "spinning_lidar")) continue;
-    projector.clear();
     ++batches;
     if (batch.sweep_complete) ++sweeps;
     last_stamp = batch.stamp;
-    points += projector.add_lidar(batch, world_from_sensor, 10);
+    const bool starts = sweep_starts;
+    sweep_starts = batch.sweep_complete;
+    if (history->size() == 0) {
+      ++no_pose;
+      continue;
+    }
+    if (starts) sweep_kept = gate.accept(history->at(batch.stamp));
+    if (!sweep_kept) continue;
+    projector.clear();
+    points += projector.add_lidar(batch, *history, mount, 10);
+    const auto& pts = projector.points();
+    kept_points += stream->ingest(pts.data(), pts.size());
     if (map != nullptr) {
-      for (const perception::WorldPoint& p : projector.points()) map->add(p.x, p.y, p.z);
+      for (const perception::WorldPoint& p : pts) map->add(p.x, p.y, p.z);
     }
   }
 }

@@ -22,7 +22,9 @@
 #include "strider/nav/skid_steer.hpp"
 #include "strider/perception/depth_summary.hpp"
 #include "strider/perception/hit_grid.hpp"
+#include "strider/perception/pose_history.hpp"
 #include "strider/perception/scan_projector.hpp"
+#include "strider/perception/stream_map.hpp"
 
 namespace strider::app {
 
@@ -82,6 +84,21 @@ struct MalformedRun {
   }
 };
 
+// Feeds the pose history every perception cycle, before the scans that are registered with it.
+struct PoseFeedTask {
+  PoseInput pose{};
+  perception::PoseHistory* history = nullptr;
+  void run(core::TimeNs now);
+};
+
+// Path-driven chunking: moves the rolling grid to the next chunk when the robot has left it.
+struct ChunkTask {
+  perception::StreamMap* stream = nullptr;
+  perception::PoseHistory* history = nullptr;
+  std::uint64_t chunks = 0;
+  void run(core::TimeNs now);
+};
+
 struct ScannerSlot {
   hal::LaserScanner* device = nullptr;
   core::Pose3 mount{};
@@ -91,7 +108,9 @@ struct ScannerSlot {
   core::FixedVector<float> intensities;
   std::uint64_t scans = 0;
   std::uint64_t points = 0;
-  MalformedRun malformed;  // scans with impossible ranges (inf, negative), dropped whole
+  MalformedRun malformed;         // scans with impossible ranges (inf, negative), dropped whole
+  perception::ScanGate gate;      // scans taken while the robot stood still are not kept
+  std::uint64_t kept_points = 0;  // points the stream map stored
   core::TimeNs last_stamp = -1;
 };
 
@@ -99,11 +118,13 @@ struct ScanTask {
   static constexpr std::size_t kMaxScanners = 2;
   ScannerSlot slots[kMaxScanners];
   std::size_t count = 0;
-  PoseInput pose{};
+  perception::PoseHistory* history = nullptr;
+  perception::StreamMap* stream = nullptr;
   perception::ScanProjector projector;
   perception::HitGrid* map = nullptr;
   EventLog* events = nullptr;
   std::uint64_t read_errors = 0;
+  std::uint64_t no_pose = 0;  // scans before the first pose: nothing to register them with
 
   [[nodiscard]] bool add(core::Arena& arena, hal::LaserScanner& device, const core::Pose3& mount,
                          std::uint16_t sensor_id, const char* name);
@@ -113,14 +134,20 @@ struct ScanTask {
 struct LidarTask {
   hal::SpinningLidar* device = nullptr;
   core::Pose3 mount{};
-  PoseInput pose{};
+  perception::PoseHistory* history = nullptr;
+  perception::StreamMap* stream = nullptr;
   core::FixedVector<hal::LidarPoint> batch_points;
   perception::ScanProjector projector;
   perception::HitGrid* map = nullptr;
   EventLog* events = nullptr;
+  perception::ScanGate gate;  // decided once per sweep, at its first batch
+  bool sweep_starts = true;
+  bool sweep_kept = false;
   std::uint64_t batches = 0;
   std::uint64_t sweeps = 0;
   std::uint64_t points = 0;
+  std::uint64_t kept_points = 0;
+  std::uint64_t no_pose = 0;
   MalformedRun malformed;  // batches with non-finite points, dropped whole
   core::TimeNs last_stamp = -1;
 

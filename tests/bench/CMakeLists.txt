@@ -7,3 +7,24 @@ add_executable(strider_bench_sim bench_sim.cpp)
 target_link_libraries(strider_bench_sim PRIVATE strider::app strider::hal_sim benchmark::benchmark
   strider::options)
 target_compile_definitions(strider_bench_sim PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Streaming-architecture comparison (issue 4). OctoMap and PCL are optional: without them the
+# comparison columns print n/a.
+find_package(octomap QUIET)
+find_package(PCL 1.10 QUIET COMPONENTS common octree kdtree search features)
+add_executable(strider_bench_stream bench_stream.cpp)
+if(octomap_FOUND AND PCL_FOUND)
+  add_library(strider_bench_stream_ref STATIC bench_stream_compare.cpp)
+  target_include_directories(strider_bench_stream_ref SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS}
+    ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(strider_bench_stream_ref PRIVATE ${PCL_DEFINITIONS})
+  target_compile_options(strider_bench_stream_ref PRIVATE -w)
+  target_link_libraries(strider_bench_stream_ref PRIVATE ${OCTOMAP_LIBRARIES} ${PCL_LIBRARIES})
+  message(STATUS "strider_bench_stream: comparing with OctoMap ${octomap_VERSION} and PCL ${PCL_VERSION}")
+else()
+  add_library(strider_bench_stream_ref STATIC bench_stream_none.cpp)
+  message(STATUS "strider_bench_stream: OctoMap / PCL not found (scripts/setup --bench), comparisons n/a")
+endif()
+target_link_libraries(strider_bench_stream PRIVATE strider_bench_stream_ref strider::app
+  strider::hal_sim strider::perception strider::options)
+target_compile_definitions(strider_bench_stream PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

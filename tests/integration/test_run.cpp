@@ -74,7 +74,7 @@ TEST(Run, DefaultMissionReport) {
   EXPECT_EQ(rep["scheduler"]["mode"].as<std::string>(), "lockstep");
   const YAML::Node tasks = rep["scheduler"]["tasks"];
   ASSERT_TRUE(tasks.IsSequence());
-  ASSERT_EQ(tasks.size(), 9U);
+  ASSERT_EQ(tasks.size(), 11U);
   for (const auto& t : tasks) {
     const std::string name = t["name"].as<std::string>();
     EXPECT_GT(t["runs"].as<std::uint64_t>(), 0U) << name;
@@ -113,7 +113,8 @@ TEST(Run, SameSeedSameRunOtherSeedOtherNoise) {
   const RunOutput c = run_mission(12, 12.0);
   EXPECT_EQ(a.trace, b.trace);
   EXPECT_GT(a.trace.size(), 3000U);
-  for (const char* key : {"sensors", "trajectory", "events", "can", "safety", "mission"}) {
+  for (const char* key :
+       {"sensors", "trajectory", "events", "can", "safety", "mission", "perception"}) {
     EXPECT_EQ(dump(a.report[key]), dump(b.report[key])) << key;
   }
   EXPECT_NE(dump(a.report["sensors"]), dump(c.report["sensors"]));
@@ -137,6 +138,28 @@ TEST(Run, OfficeMissionCompletes) {
     ASSERT_LE(d, 0.25) << i;
   }
   EXPECT_EQ(r.report["safety"]["safe_stops"].as<int>(), 0);
+  // The streaming architecture ran the whole way: the ring wrapped, nothing was dropped, the
+  // rolling grid followed the path in chunks 2 m apart and reused what it had fitted.
+  const YAML::Node pc = r.report["perception"];
+  EXPECT_LE(pc["memory_bytes"].as<std::uint64_t>(), 200'000'000U);
+  EXPECT_EQ(pc["point_ring"]["points"].as<std::uint64_t>(),
+            pc["point_ring"]["capacity"].as<std::uint64_t>());
+  EXPECT_GT(pc["point_ring"]["evicted"].as<std::uint64_t>(), 0U);
+  EXPECT_EQ(pc["point_ring"]["outside_extent"].as<std::uint64_t>(), 0U);
+  EXPECT_EQ(pc["point_ring"]["pool_drops"].as<std::uint64_t>(), 0U);
+  EXPECT_EQ(pc["rolling_grid"]["inventory_exhausted"].as<std::uint64_t>(), 0U);
+  const double route = m["route_length_m"].as<double>();
+  EXPECT_GE(pc["chunks"]["count"].as<double>(), std::floor((route - 5.66) / 2.0));
+  EXPECT_EQ(pc["rolling_grid"]["rebuilds"].as<std::uint64_t>(), 0U);
+  // Fits per chunk stay well below the occupied voxels times the chunks (reuse).
+  EXPECT_LT(
+      pc["rolling_grid"]["fits"].as<double>(),
+      0.8 * pc["chunks"]["count"].as<double>() * pc["rolling_grid"]["nodes_peak"].as<double>());
+  // Scans taken while the robot stood (start-up) were not kept.
+  EXPECT_GT(r.report["sensors"]["coronal_lidar"]["still_scans"].as<std::uint64_t>(), 0U);
+  EXPECT_GT(r.report["sensors"]["coronal_lidar"]["kept_scans"].as<std::uint64_t>(), 1000U);
+  // Chunks are built in work-bounded steps over several cycles, not in one long one.
+  EXPECT_GE(pc["chunks"]["last"]["steps"].as<int>(), 2);
 }
 
 YAML::Node find_fault(const YAML::Node& faults, const std::string& kind) {

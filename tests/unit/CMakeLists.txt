@@ -6,6 +6,8 @@ strider_test(strider_unit_hal_sim SOURCES test_sim_hal.cpp
   LIBS strider::hal_sim LABELS unit)
 strider_test(strider_unit_modules SOURCES test_modules.cpp
   LIBS strider::perception strider::nav LABELS unit)
+strider_test(strider_unit_stream SOURCES test_stream.cpp
+  LIBS strider::perception LABELS unit)
 strider_test(strider_unit_config SOURCES test_config.cpp
   LIBS strider::app LABELS unit)
 strider_test(strider_unit_clock SOURCES test_clock_conformance.cpp

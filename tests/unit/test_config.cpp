@@ -119,6 +119,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"VoxelDoesNotDivide", "default.yaml", "    voxel: 0.1", "    voxel: 0.3",
                 "default.yaml: perception.rolling_grid.voxel: expected a voxel size that divides "
                 "the extent on axis 0 (8 m)"},
+        BadCase{"ChunkMoveBeyondAlpha", "default.yaml", "  chunk_overlap: 2.0",
+                "  chunk_overlap: 3.0",
+                "default.yaml: perception.chunk_overlap: expected at most (1 - alpha) x the "
+                "rolling grid's x size (2 m)"},
+        BadCase{"RadiiOutOfOrder", "default.yaml", "radii: [0.15, 0.25, 0.40]",
+                "radii: [0.25, 0.15, 0.40]",
+                "default.yaml: perception.planes.radii: expected radii in increasing order"},
+        BadCase{"StaticGridTooFine", "default.yaml", "    voxel: 0.5", "    voxel: 0.01",
+                "default.yaml: perception.static_grid.voxel: expected at most 5e+07 cells"},
+        BadCase{"MotionGateNegative", "default.yaml", "scanner:        {translation: 0.005",
+                "scanner:        {translation: -1",
+                "default.yaml: perception.min_motion.scanner.translation: expected a number in "
+                "[0, 10], got -1"},
         BadCase{"IntegerExpected", "default.yaml", "base_tick_us: 5000", "base_tick_us: 5000.5",
                 "default.yaml: scheduler.base_tick_us: expected an integer in [100, 1000000], got "
                 "'5000.5'"},

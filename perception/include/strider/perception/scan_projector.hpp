@@ -1,7 +1,7 @@
 #pragma once
 // Registers sensor data into the world frame: 2D scans and spinning-lidar batches become world
-// points in a buffer sized at init. One pose per scan for now; per-point pose interpolation
-// (de-skew) comes with the streaming architecture.
+// points in a buffer sized at init. With a pose history every point is placed with the robot
+// pose at its own timestamp (de-skew); the fixed-pose forms serve tests and static sensors.
 #include <cstddef>
 #include <cstdint>
 
@@ -10,6 +10,7 @@
 #include "strider/core/geometry.hpp"
 #include "strider/hal/laser_scanner.hpp"
 #include "strider/hal/spinning_lidar.hpp"
+#include "strider/perception/pose_history.hpp"
 
 namespace strider::perception {
 
@@ -31,6 +32,12 @@ class ScanProjector {
                        const core::Pose3& world_from_sensor, std::uint16_t sensor);
   std::size_t add_lidar(const hal::LidarBatch& batch, const core::Pose3& world_from_sensor,
                         std::uint16_t sensor);
+  // De-skewed: the robot pose of each point from `history` at the point's time, then `mount`
+  // (robot from sensor).
+  std::size_t add_scan(const hal::LaserScannerInfo& info, const hal::LaserScan& scan,
+                       const PoseHistory& history, const core::Pose3& mount, std::uint16_t sensor);
+  std::size_t add_lidar(const hal::LidarBatch& batch, const PoseHistory& history,
+                        const core::Pose3& mount, std::uint16_t sensor);
   void clear() { points_.clear(); }
 
   [[nodiscard]] const core::FixedVector<WorldPoint>& points() const { return points_; }

@@ -1,0 +1,76 @@
+#include "strider/perception/pose_history.hpp"
+
+#include <cmath>
+
+namespace strider::perception {
+
+namespace {
+
+double wrap(double a) {
+  constexpr double kPi = 3.14159265358979323846;
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+core::Pose2 lerp(const core::Pose2& a, const core::Pose2& b, double u) {
+  return {a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u, wrap(a.yaw + wrap(b.yaw - a.yaw) * u)};
+}
+
+}  // namespace
+
+void PoseHistory::push(core::TimeNs stamp, const core::Pose2& pose) {
+  if (size_ > 0 && stamp <= newest_stamp()) return;
+  if (size_ == cap_) {
+    first_ = (first_ + 1) % cap_;
+    --size_;
+  }
+  const std::size_t i = index(size_);
+  stamps_[i] = stamp;
+  poses_[i] = pose;
+  ++size_;
+}
+
+core::Pose2 PoseHistory::at(core::TimeNs t) const {
+  const std::size_t last = index(size_ - 1);
+  if (size_ == 1) {
+    if (t != stamps_[last]) ++clamped_;
+    return poses_[last];
+  }
+  if (t >= stamps_[last]) {
+    const std::size_t prev = index(size_ - 2);
+    if (t - stamps_[last] > kMaxExtrapolation) {
+      ++clamped_;
+      return poses_[last];
+    }
+    if (t > stamps_[last]) ++extrapolated_;
+    const double u =
+        static_cast<double>(t - stamps_[prev]) / static_cast<double>(stamps_[last] - stamps_[prev]);
+    return lerp(poses_[prev], poses_[last], u);
+  }
+  if (t <= stamps_[index(0)]) {
+    if (t < stamps_[index(0)]) ++clamped_;
+    return poses_[index(0)];
+  }
+  // Scans are recent: search from the newest end.
+  std::size_t k = size_ - 1;
+  while (k > 0 && stamps_[index(k - 1)] > t) --k;
+  const std::size_t i0 = index(k - 1), i1 = index(k);
+  const double u =
+      static_cast<double>(t - stamps_[i0]) / static_cast<double>(stamps_[i1] - stamps_[i0]);
+  return lerp(poses_[i0], poses_[i1], u);
+}
+
+bool ScanGate::accept(const core::Pose2& pose) {
+  if (have_last_ && std::hypot(pose.x - last_.x, pose.y - last_.y) < gate_.translation &&
+      std::fabs(wrap(pose.yaw - last_.yaw)) < gate_.rotation) {
+    ++rejected_;
+    return false;
+  }
+  last_ = pose;
+  have_last_ = true;
+  ++accepted_;
+  return true;
+}
+
+}  // namespace strider::perception
