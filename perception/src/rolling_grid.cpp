@@ -157,9 +157,9 @@ bool RollingGrid::apply(const Loc& loc, int sign) {
   }
   VoxelMoments& m = nodes_[n].m;
   const std::int64_t o[3] = {loc.o[0], loc.o[1], loc.o[2]};
-  m.s1[0] += sign * loc.o[0];
-  m.s1[1] += sign * loc.o[1];
-  m.s1[2] += sign * loc.o[2];
+  m.s1[0] += sign * o[0];
+  m.s1[1] += sign * o[1];
+  m.s1[2] += sign * o[2];
   m.s2[0] += sign * o[0] * o[0];
   m.s2[1] += sign * o[0] * o[1];
   m.s2[2] += sign * o[0] * o[2];
@@ -434,22 +434,26 @@ void RollingGrid::fit_node(Node& node, int lx, int ly, int lz) {
     const int py = phys(1, ly + b);
     for (int a = std::max(-k, -lx); a <= std::min(k, nx - 1 - lx); ++a) {
       const int px = phys(0, lx + a);
-      const std::uint32_t* col = heads_ + (static_cast<std::uint32_t>(py) * nx + px) * nz;
+      const std::uint32_t* col =
+          heads_ + (static_cast<std::size_t>(py) * static_cast<std::size_t>(nx) +
+                    static_cast<std::size_t>(px)) *
+                       static_cast<std::size_t>(nz);
       const int ab = std::max(std::abs(a), std::abs(b));
       for (int c = std::max(-k, -lz); c <= std::min(k, nz - 1 - lz); ++c) {
         const std::uint32_t ni = col[lz + c];
         if (ni == kNone) continue;
         const VoxelMoments& m = nodes_[ni].m;
         const std::int64_t n = m.count;
-        const std::int64_t d[3] = {a * kU, b * kU, c * kU};
+        const std::int64_t d[3] = {std::int64_t{a} * kU, std::int64_t{b} * kU,
+                                   std::int64_t{c} * kU};
         const std::int64_t t1[3] = {m.s1[0] + n * d[0], m.s1[1] + n * d[1], m.s1[2] + n * d[2]};
         const std::int64_t t2[6] = {
-            m.s2[0] + 2 * m.s1[0] * d[0] + n * d[0] * d[0],
+            m.s2[0] + std::int64_t{2} * m.s1[0] * d[0] + n * d[0] * d[0],
             m.s2[1] + m.s1[0] * d[1] + d[0] * m.s1[1] + n * d[0] * d[1],
             m.s2[2] + m.s1[0] * d[2] + d[0] * m.s1[2] + n * d[0] * d[2],
-            m.s2[3] + 2 * m.s1[1] * d[1] + n * d[1] * d[1],
+            m.s2[3] + std::int64_t{2} * m.s1[1] * d[1] + n * d[1] * d[1],
             m.s2[4] + m.s1[1] * d[2] + d[1] * m.s1[2] + n * d[1] * d[2],
-            m.s2[5] + 2 * m.s1[2] * d[2] + n * d[2] * d[2],
+            m.s2[5] + std::int64_t{2} * m.s1[2] * d[2] + n * d[2] * d[2],
         };
         const int cheb = std::max(ab, std::abs(c));
         for (int r = 0; r < kRadii; ++r) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "strider/core/check.hpp"
+
 namespace strider::perception {
 
 bool StreamMap::init(core::Arena& arena, const StreamingParams& params) {
@@ -68,8 +70,10 @@ inline bool StreamMap::add_point(const WorldPoint& p) {
     return false;
   }
   ring_.pos()[s] = packed;
-  const float in = std::clamp(p.intensity, 0.0F, 65535.0F);
-  ring_.write_meta(s, static_cast<std::int16_t>(off), static_cast<std::uint16_t>(in + 0.5F),
+  // Intensities are non-negative: truncating x + 0.5 rounds them (lround is a libm call).
+  const float in = std::clamp(p.intensity, 0.0F, 65535.0F) + 0.5F;
+  ring_.write_meta(s, static_cast<std::int16_t>(off),
+                   static_cast<std::uint16_t>(static_cast<std::int32_t>(in)),
                    static_cast<std::uint8_t>(p.sensor));
   if (rolling_.active()) {
     rolling_.add(codec.x(packed), codec.y(packed), codec.z(packed),
@@ -123,6 +127,9 @@ bool StreamMap::update(double x, double y, core::TimeNs now) {
   next_.occupied = rolling_.nodes_used();
   last_ = next_;
   phase_ = Phase::kIdle;
+  // Debug and sanitizer builds check the rolling grid's lists at every chunk (O(grid)); the
+  // static grid checks each eviction against its list head (STRIDER_BOUNDS_CHECK).
+  STRIDER_BOUNDS_CHECK(rolling_.check_invariants());
   return true;
 }
 

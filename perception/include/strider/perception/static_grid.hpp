@@ -91,29 +91,32 @@ class StaticGrid {
     constexpr int kLanes = 8;
     std::uint32_t lane[kLanes];
     int active = 0;
-    auto step = [&]() {
-      for (int j = 0; j < active; ++j) {
-        const std::uint32_t s = lane[j];
-        lane[j] = link[s];
-        fn(s);
-      }
-      int k = 0;
-      for (int j = 0; j < active; ++j) {
-        if (lane[j] != kNone) lane[k++] = lane[j];
-      }
-      active = k;
-    };
     for (std::uint32_t cy = lo[1]; cy <= hi[1]; ++cy) {
       for (std::uint32_t cx = lo[0]; cx <= hi[0]; ++cx) {
         for (std::uint32_t cz = lo[2]; cz <= hi[2]; ++cz) {
           const std::uint32_t n = heads_[codec_.cell_index(cx, cy, cz)];
           if (n == kNone) continue;
           lane[active++] = nodes_[n].head;
-          while (active == kLanes) step();
+          while (active == kLanes) active = advance(lane, active, link, fn);
         }
       }
     }
-    while (active > 0) step();
+    while (active > 0) active = advance(lane, active, link, fn);
+  }
+
+  // One step of every lane: visit its point, follow its link; returns the lanes still going.
+  template <class Fn>
+  static int advance(std::uint32_t* lane, int active, const std::uint32_t* link, Fn& fn) {
+    for (int j = 0; j < active; ++j) {
+      const std::uint32_t s = lane[j];
+      lane[j] = link[s];
+      fn(s);
+    }
+    int k = 0;
+    for (int j = 0; j < active; ++j) {
+      if (lane[j] != kNone) lane[k++] = lane[j];
+    }
+    return k;
   }
 
   // The index list of a box query. False (with the list truncated at its capacity) when the
