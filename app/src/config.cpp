@@ -508,8 +508,8 @@ ParamsConfig read_params(const std::string& file) {
           static_cast<std::uint32_t>(rg.integer("max_nodes", 1, 10'000'000));
       p.streaming.rolling_grid = read_grid(rg, 1e7);
       const perception::GridExtent& g = p.streaming.rolling_grid;
-      if (g.cells(0) < 4 || g.cells(1) < 4) {
-        rg.fail("voxel", "expected at least 4 cells in x and y");
+      if (g.cells(0) < 4 || g.cells(1) < 4 || g.cells(2) > 64) {
+        rg.fail("voxel", "expected at least 4 cells in x and y and at most 64 in z");
       }
     }
     p.streaming.alpha = pr.number("alpha", 0.5, 0.99);

@@ -22,7 +22,7 @@ inline std::int32_t iround(double v) {
 bool RollingGrid::init(core::Arena& arena, const GridExtent& g, std::uint32_t max_nodes,
                        double alpha, const PlaneParams& planes) {
   for (int a = 0; a < 3; ++a) n_[a] = static_cast<int>(g.cells(a));
-  if (n_[0] < 2 || n_[1] < 2 || n_[2] < 1 || max_nodes == 0) return false;
+  if (n_[0] < 2 || n_[1] < 2 || n_[2] < 1 || n_[2] > 64 || max_nodes == 0) return false;
   voxel_ = g.voxel;
   inv_voxel_ = 1.0 / voxel_;
   units_per_m_ = static_cast<double>(kU) / voxel_;
@@ -41,12 +41,13 @@ bool RollingGrid::init(core::Arena& arena, const GridExtent& g, std::uint32_t ma
   heads_ = arena.allocate<std::uint32_t>(cells_);
   mask_ = arena.allocate<std::uint8_t>(cells_);
   scratch_ = arena.allocate<std::uint8_t>(cells_);
+  colmask_ = arena.allocate<std::uint64_t>(cells_ / static_cast<std::uint32_t>(n_[2]));
   nodes_ = arena.allocate<Node>(max_nodes);
   free_ = arena.allocate<std::uint32_t>(max_nodes);
   for (int a = 0; a < 3; ++a) slice_head_[a] = arena.allocate<std::uint32_t>(n_[a]);
-  if (heads_ == nullptr || mask_ == nullptr || scratch_ == nullptr || nodes_ == nullptr ||
-      free_ == nullptr || slice_head_[0] == nullptr || slice_head_[1] == nullptr ||
-      slice_head_[2] == nullptr) {
+  if (heads_ == nullptr || mask_ == nullptr || scratch_ == nullptr || colmask_ == nullptr ||
+      nodes_ == nullptr || free_ == nullptr || slice_head_[0] == nullptr ||
+      slice_head_[1] == nullptr || slice_head_[2] == nullptr) {
     return false;
   }
   for (std::uint32_t i = 0; i < max_nodes; ++i) new (&nodes_[i]) Node();
@@ -58,6 +59,8 @@ bool RollingGrid::init(core::Arena& arena, const GridExtent& g, std::uint32_t ma
 
 std::size_t RollingGrid::bytes() const {
   return static_cast<std::size_t>(cells_) * (sizeof(std::uint32_t) + 2) +
+         static_cast<std::size_t>(cells_ / static_cast<std::uint32_t>(n_[2])) *
+             sizeof(std::uint64_t) +
          static_cast<std::size_t>(max_nodes_) * (sizeof(Node) + sizeof(std::uint32_t)) +
          static_cast<std::size_t>(n_[0] + n_[1] + n_[2]) * sizeof(std::uint32_t);
 }
@@ -65,6 +68,7 @@ std::size_t RollingGrid::bytes() const {
 void RollingGrid::clear_all() {
   counters_.nodes_invalidated += used_;
   for (std::uint32_t c = 0; c < cells_; ++c) heads_[c] = kNone;
+  std::memset(colmask_, 0, sizeof(std::uint64_t) * cells_ / static_cast<std::uint32_t>(n_[2]));
   std::memset(mask_, 0, cells_);
   for (int a = 0; a < 3; ++a) {
     for (int i = 0; i < n_[a]; ++i) slice_head_[a][i] = kNone;
@@ -153,6 +157,7 @@ bool RollingGrid::apply(const Loc& loc, int sign) {
       slice_head_[a][slice[a]] = n;
     }
     heads_[cell] = n;
+    colmask_[cell / static_cast<std::uint32_t>(n_[2])] |= std::uint64_t{1} << loc.l[2];
     if (++used_ > peak_) peak_ = used_;
   }
   VoxelMoments& m = nodes_[n].m;
@@ -199,6 +204,8 @@ void RollingGrid::release(std::uint32_t n) {
   slices_of(node.cell, s);
   for (int a = 0; a < 3; ++a) unlink(a, n, s[a]);
   heads_[node.cell] = kNone;
+  const auto nz = static_cast<std::uint32_t>(n_[2]);
+  colmask_[node.cell / nz] &= ~(std::uint64_t{1} << (node.cell % nz));
   node.cell = kNone;
   free_[free_top_++] = n;
   --used_;
@@ -434,36 +441,47 @@ void RollingGrid::fit_node(Node& node, int lx, int ly, int lz) {
     const int py = phys(1, ly + b);
     for (int a = std::max(-k, -lx); a <= std::min(k, nx - 1 - lx); ++a) {
       const int px = phys(0, lx + a);
-      const std::uint32_t* col =
-          heads_ + (static_cast<std::size_t>(py) * static_cast<std::size_t>(nx) +
-                    static_cast<std::size_t>(px)) *
-                       static_cast<std::size_t>(nz);
+      const std::size_t column = static_cast<std::size_t>(py) * static_cast<std::size_t>(nx) +
+                                 static_cast<std::size_t>(px);
+      // Occupied voxels of the column inside the z window, from its bit mask.
+      const int z0 = std::max(0, lz - k), z1 = std::min(nz - 1, lz + k);
+      std::uint64_t bits = (colmask_[column] >> z0) & ((std::uint64_t{2} << (z1 - z0)) - 1);
+      if (bits == 0) continue;
+      const std::uint32_t* col = heads_ + column * static_cast<std::size_t>(nz);
       const int ab = std::max(std::abs(a), std::abs(b));
-      for (int c = std::max(-k, -lz); c <= std::min(k, nz - 1 - lz); ++c) {
-        const std::uint32_t ni = col[lz + c];
-        if (ni == kNone) continue;
+      for (; bits != 0; bits &= bits - 1) {
+        const int z = z0 + __builtin_ctzll(bits);
+        const int c = z - lz;
+        const std::uint32_t ni = col[z];
         const VoxelMoments& m = nodes_[ni].m;
         const std::int64_t n = m.count;
         const std::int64_t d[3] = {std::int64_t{a} * kU, std::int64_t{b} * kU,
                                    std::int64_t{c} * kU};
-        const std::int64_t t1[3] = {m.s1[0] + n * d[0], m.s1[1] + n * d[1], m.s1[2] + n * d[2]};
+        const std::int64_t q1[3] = {m.s1[0], m.s1[1], m.s1[2]};
+        const std::int64_t t1[3] = {q1[0] + n * d[0], q1[1] + n * d[1], q1[2] + n * d[2]};
         const std::int64_t t2[6] = {
-            m.s2[0] + std::int64_t{2} * m.s1[0] * d[0] + n * d[0] * d[0],
-            m.s2[1] + m.s1[0] * d[1] + d[0] * m.s1[1] + n * d[0] * d[1],
-            m.s2[2] + m.s1[0] * d[2] + d[0] * m.s1[2] + n * d[0] * d[2],
-            m.s2[3] + std::int64_t{2} * m.s1[1] * d[1] + n * d[1] * d[1],
-            m.s2[4] + m.s1[1] * d[2] + d[1] * m.s1[2] + n * d[1] * d[2],
-            m.s2[5] + std::int64_t{2} * m.s1[2] * d[2] + n * d[2] * d[2],
+            m.s2[0] + 2 * q1[0] * d[0] + n * d[0] * d[0],
+            m.s2[1] + q1[0] * d[1] + d[0] * q1[1] + n * d[0] * d[1],
+            m.s2[2] + q1[0] * d[2] + d[0] * q1[2] + n * d[0] * d[2],
+            m.s2[3] + 2 * q1[1] * d[1] + n * d[1] * d[1],
+            m.s2[4] + q1[1] * d[2] + d[1] * q1[2] + n * d[1] * d[2],
+            m.s2[5] + 2 * q1[2] * d[2] + n * d[2] * d[2],
         };
+        // Each neighbour goes into the shell of the smallest radius covering it; the sums per
+        // radius are the shells' running totals, below.
         const int cheb = std::max(ab, std::abs(c));
-        for (int r = 0; r < kRadii; ++r) {
-          if (cheb > k_[r]) continue;
-          cnt[r] += n;
-          for (int i = 0; i < 3; ++i) s1[r][i] += t1[i];
-          for (int i = 0; i < 6; ++i) s2[r][i] += t2[i];
-        }
+        int r = 0;
+        while (cheb > k_[r]) ++r;
+        cnt[r] += n;
+        for (int i = 0; i < 3; ++i) s1[r][i] += t1[i];
+        for (int i = 0; i < 6; ++i) s2[r][i] += t2[i];
       }
     }
+  }
+  for (int r = 1; r < kRadii; ++r) {
+    cnt[r] += cnt[r - 1];
+    for (int i = 0; i < 3; ++i) s1[r][i] += s1[r - 1][i];
+    for (int i = 0; i < 6; ++i) s2[r][i] += s2[r - 1][i];
   }
   const double unit = voxel_ / static_cast<double>(kU);
   for (int r = 0; r < kRadii; ++r) {
@@ -553,6 +571,11 @@ bool RollingGrid::check_invariants() const {
     ++in_heads;
   }
   if (in_heads != used_ || free_top_ + used_ != max_nodes_) return false;
+  const auto nz = static_cast<std::uint32_t>(n_[2]);
+  for (std::uint32_t c = 0; c < cells_; ++c) {
+    const bool bit = ((colmask_[c / nz] >> (c % nz)) & 1U) != 0;
+    if (bit != (heads_[c] != kNone)) return false;
+  }
   for (int a = 0; a < 3; ++a) {
     std::uint32_t total = 0;
     for (int p = 0; p < n_[a]; ++p) {

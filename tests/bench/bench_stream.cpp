@@ -1,5 +1,5 @@
 // Streaming LIDAR architecture figures (issue 4), one core, on the same points for every method:
-//   * a coronal UTM-30LX stream along the simulated office corridor (0.3 m/s, 40 Hz);
+//   * a coronal UTM-30LX stream along the simulated office corridor (0.3 m/s, 40 Hz, one pass);
 //   * HDL-64-like sweeps (64 channels, -24.8..+2 deg, 2083 azimuths: 133,312 rays) along a lane
 //     of the simulated hall (24 x 18 x 5 m, pillars, clutter), with 1 cm range noise and the
 //     surfaces' true normals.
@@ -222,9 +222,13 @@ int main(int argc, char** argv) {
   // to the chunker, whose chunk moves are timed apart from the ingest.
   std::vector<double> hdl_ns, cor_ns, chunk_ns;
   std::uint64_t chunked_points = 0;
+  // A due chunk is completed before the next data (the app spreads the same steps over its
+  // perception cycles), so what is measured is the architecture's steady state.
   auto drive = [&](double x, double y) {
     const auto t0 = Clock::now();
-    if (map.update(x, y, 0)) chunk_ns.push_back(ns_since(t0));
+    bool done = map.update(x, y, 0);
+    while (map.chunk_in_progress()) done = map.update(x, y, 0);
+    if (done) chunk_ns.push_back(ns_since(t0));
   };
   for (const SweepData& s : sweeps) {
     drive(s.origin.x, s.origin.y);
@@ -282,42 +286,53 @@ int main(int argc, char** argv) {
       "ns/pt\n",
       100.0 * static_cast<double>(in_rolling) / static_cast<double>(s0.points.size()),
       median(worst));
+  // The ring and the static grid alone: the rolling grid far from every point.
+  map.rolling().move_to(-150.0, 0.0, map.static_grid(), map.ring());
+  std::vector<double> base;
+  for (int rep = 0; rep < 3; ++rep) base.push_back(ingest_ns(s0.points));
+  std::printf(
+      "ingest hdl64, ring and static grid only (no point in the rolling grid): %.1f ns/pt\n",
+      median(base));
 
-  // ---- rolls and chunk moves (rolling grid refilled from the ring's static grid)
+  // ---- rolls and chunk moves, on the grid around the hall sweeps: the roll alone (freeing
+  // the slices that left), the refill of R_new from the static grid, the refits.
   perception::RollingGrid& g = map.rolling();
-  std::vector<double> roll_x, roll_y, chunk_ms, fit_per_voxel, refill_pp;
-  for (int rep = 0; rep < 6; ++rep) {
-    const double cx = s0.origin.x + (rep % 2 == 0 ? 0.0 : 0.5);
-    g.move_to(cx, 0.0, map.static_grid(), map.ring());
-    g.update_fits();
-    // One 2 m x move (20 slices) and one 2 m y move, rolls timed without the refill.
-    auto c0 = g.counters();
+  const perception::StaticGrid& sg = map.static_grid();
+  std::vector<double> roll_x, roll_y, refill_x, refill_y, chunk_ms, fit_per_voxel;
+  auto timed_move = [&](double x, double y, std::vector<double>& roll,
+                        std::vector<double>& refill) {
+    const std::uint64_t slices = g.counters().slices_invalidated;
     auto t0 = Clock::now();
-    g.move_to(cx + 2.0, 0.0, map.static_grid(), map.ring());
-    const double move_x_ns = ns_since(t0);
-    auto c1 = g.counters();
+    g.begin_move(x, y, sg);
+    const double roll_ns = ns_since(t0);
     t0 = Clock::now();
+    g.refill_step(sg, map.ring(), ~std::uint64_t{0});
+    const double refill_ns = ns_since(t0);
+    const auto n = static_cast<double>(g.counters().slices_invalidated - slices);
+    roll.push_back(roll_ns / n);
+    refill.push_back(refill_ns / n);
+    return roll_ns + refill_ns;
+  };
+  for (int rep = 0; rep < 6; ++rep) {
+    const double cx = s0.origin.x + (rep % 2 == 0 ? -1.0 : 0.0), cy = s0.origin.y;
+    g.move_to(cx, cy, sg, map.ring());
+    g.update_fits();
+    // A chunk move of 2 m in x (20 slices): roll, refill, refits.
+    std::vector<double> unused_roll, unused_refill;
+    const double move_ns = timed_move(cx + 2.0, cy, unused_roll, unused_refill);
+    auto t0 = Clock::now();
     const std::uint32_t fits = g.update_fits();
     const double fit_ns = ns_since(t0);
-    chunk_ms.push_back((move_x_ns + fit_ns) * 1e-6);
+    chunk_ms.push_back((move_ns + fit_ns) * 1e-6);
     if (fits > 0) fit_per_voxel.push_back(fit_ns / fits);
-    const double visited = static_cast<double>(c1.refill_visited - c0.refill_visited);
-    (void)visited;
-    // Rolls alone: a step of one slice each way, timed in isolation on a full grid.
-    const std::uint64_t before = g.counters().slices_invalidated;
-    t0 = Clock::now();
-    g.move_to(cx + 2.1, 0.0, map.static_grid(), map.ring());
-    roll_x.push_back(ns_since(t0) / static_cast<double>(g.counters().slices_invalidated - before));
-    const std::uint64_t before_y = g.counters().slices_invalidated;
-    t0 = Clock::now();
-    g.move_to(cx + 2.1, 0.1, map.static_grid(), map.ring());
-    roll_y.push_back(ns_since(t0) /
-                     static_cast<double>(g.counters().slices_invalidated - before_y));
+    // Single slices: one x slice (contiguous rows) and one y slice (strided).
+    timed_move(cx + 2.1, cy, roll_x, refill_x);
+    timed_move(cx + 2.1, cy + 0.1, roll_y, refill_y);
     g.update_fits();
   }
-  std::printf(
-      "roll  x %.1f us per slice, y %.1f us per slice (invalidation + refill of the slice)\n",
-      median(roll_x) * 1e-3, median(roll_y) * 1e-3);
+  std::printf("roll  per slice: x %.1f us, y %.1f us; refill per slice: x %.0f us, y %.0f us\n",
+              median(roll_x) * 1e-3, median(roll_y) * 1e-3, median(refill_x) * 1e-3,
+              median(refill_y) * 1e-3);
   std::printf(
       "chunk 2 m move (roll + refill + refits) %.2f ms; plane fits %.2f us per voxel (3 radii)\n",
       median(chunk_ms), median(fit_per_voxel) * 1e-3);
@@ -423,6 +438,8 @@ int main(int argc, char** argv) {
     std::printf("pcl octree 0.1 m: %.1f ns/pt\n", pcl_oct);
   }
 
+  // Ratios are theirs over ours on the same points: the hall sweeps for OctoMap and the PCL
+  // octree, the sweep's rolling-grid points for the normals.
   auto ratio = [](double theirs, double ours) { return theirs > 0 ? theirs / ours : -1.0; };
   auto field = [](char* buf, std::size_t n, double v) {
     if (v < 0) {
@@ -432,9 +449,9 @@ int main(int argc, char** argv) {
     }
   };
   char r_ep[32], r_ins[32], r_po[32], r_pn[32];
-  field(r_ep, sizeof r_ep, ratio(oct_ep, ingest));
+  field(r_ep, sizeof r_ep, ratio(oct_ep, hdl));
   field(r_ins, sizeof r_ins, ratio(oct_ins, sweep_ms));
-  field(r_po, sizeof r_po, ratio(pcl_oct, ingest));
+  field(r_po, sizeof r_po, ratio(pcl_oct, hdl));
   field(r_pn, sizeof r_pn, ratio(pcl_pp, ours_pp));
   std::printf("memory %zu bytes (%.1f MB, %.1f MiB) for a ring of %u points\n", bytes,
               static_cast<double>(bytes) / 1e6, static_cast<double>(bytes) / 1048576.0, cap);

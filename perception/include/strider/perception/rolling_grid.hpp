@@ -184,6 +184,7 @@ class RollingGrid {
   std::uint32_t* heads_ = nullptr;
   std::uint8_t* mask_ = nullptr;  // bit 0: changed, bit 1: refit itself, bit 2: dilated
   std::uint8_t* scratch_ = nullptr;
+  std::uint64_t* colmask_ = nullptr;  // per x-y column: which z voxels have a node (nz <= 64)
   Node* nodes_ = nullptr;
   std::uint32_t max_nodes_ = 0;
   std::uint32_t* free_ = nullptr;  // inventory stack
