@@ -418,6 +418,10 @@ std::vector<MemoryRow> Runtime::memory_rows() const {
           {"app", app}};
 }
 
+std::uint64_t Runtime::chunks_completed() const {
+  return parts_->stream.last_chunk().sequence;
+}
+
 std::size_t Runtime::total_bytes() const {
   std::size_t total = 0;
   for (const MemoryRow& r : memory_rows()) total += r.bytes;

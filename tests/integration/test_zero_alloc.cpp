@@ -85,6 +85,8 @@ TEST(ZeroAllocation, FaultScheduleAndRecoveryAllocateNothing) {
   RunHooks hooks{&start_counting, &stop_counting, nullptr};
   const RunSummary summary = runtime.run(options, &hooks);
   EXPECT_DOUBLE_EQ(summary.sim_time_s, 46.0);
+  // The streaming grids moved to new chunks (rolls, refills, refits) inside the window.
+  EXPECT_GE(runtime.chunks_completed(), 2U);
   EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
 }

@@ -68,6 +68,8 @@ class Runtime {
   Scheduler& scheduler();
   [[nodiscard]] std::vector<MemoryRow> memory_rows() const;
   [[nodiscard]] std::size_t total_bytes() const;
+  // Chunks the streaming architecture completed (the rolling grid moved and was refitted).
+  [[nodiscard]] std::uint64_t chunks_completed() const;
   // Writes DIR/map.png: the top view of the run (docs/report.md).
   [[nodiscard]] bool write_map(const std::string& path, ErrorText& error) const;
 
