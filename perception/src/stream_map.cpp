@@ -28,9 +28,9 @@ void StreamMap::evict(std::uint32_t slot) {
   if (old == PointCodec::kEmpty) return;
   const PointCodec& codec = static_.codec();
   static_.erase_oldest(slot, codec.cell(old), ring_.links());
-  if (rolling_.active()) {
-    rolling_.remove(codec.x(old), codec.y(old), codec.z(old),
-                    static_cast<std::uint32_t>(codec.qx(old) >> codec.frac_bits()),
+  const double ox = codec.x(old), oy = codec.y(old), oz = codec.z(old);
+  if (rolling_.may_contain(ox, oy, oz)) {
+    rolling_.remove(ox, oy, oz, static_cast<std::uint32_t>(codec.qx(old) >> codec.frac_bits()),
                     static_cast<std::uint32_t>(codec.qy(old) >> codec.frac_bits()));
   }
   pos[slot] = PointCodec::kEmpty;
@@ -75,9 +75,9 @@ inline bool StreamMap::add_point(const WorldPoint& p) {
   ring_.write_meta(s, static_cast<std::int16_t>(off),
                    static_cast<std::uint16_t>(static_cast<std::int32_t>(in)),
                    static_cast<std::uint8_t>(p.sensor));
-  if (rolling_.active()) {
-    rolling_.add(codec.x(packed), codec.y(packed), codec.z(packed),
-                 static_cast<std::uint32_t>(codec.qx(packed) >> codec.frac_bits()),
+  const double px = codec.x(packed), py = codec.y(packed), pz = codec.z(packed);
+  if (rolling_.may_contain(px, py, pz)) {
+    rolling_.add(px, py, pz, static_cast<std::uint32_t>(codec.qx(packed) >> codec.frac_bits()),
                  static_cast<std::uint32_t>(codec.qy(packed) >> codec.frac_bits()));
   }
   ++counters_.stored;

@@ -73,6 +73,11 @@ class RollingGrid {
   bool refill_step(const StaticGrid& sg, const PointRing& ring, std::uint64_t max_visits);
   [[nodiscard]] bool refill_pending() const { return pending_; }
 
+  // A cheap test the caller can make first: false means the point is certainly outside.
+  [[nodiscard]] bool may_contain(double x, double y, double z) const {
+    return active_ && x >= lo_[0] && x < hi_[0] && y >= lo_[1] && y < hi_[1] && z >= lo_[2] &&
+           z < hi_[2];
+  }
   // Live updates for a point entering or leaving the ring (scx, scy: its static-grid cell);
   // false when outside the grid or in a part of R_new not refilled yet.
   bool add(double x, double y, double z, std::uint32_t scx, std::uint32_t scy) {
