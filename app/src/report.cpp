@@ -197,6 +197,7 @@ void write_stream(JsonWriter& j, const Parts& p) {
   j.field("nodes_used", static_cast<std::uint64_t>(rg.nodes_used()));
   j.field("nodes_peak", static_cast<std::uint64_t>(rg.nodes_peak()));
   j.field("inventory_exhausted", rc.inventory_exhausted);
+  j.field("remove_misses", rc.remove_misses);
   j.field("rolls_x", rc.rolls_x);
   j.field("rolls_y", rc.rolls_y);
   j.field("rebuilds", rc.resets);

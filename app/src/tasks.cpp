@@ -66,6 +66,21 @@ bool ScanTask::add(core::Arena& arena, hal::LaserScanner& device, const core::Po
   return true;
 }
 
+namespace {
+
+// Registered points go into the stream map and onto the map picture; returns how many the
+// stream kept.
+std::size_t keep_points(const perception::ScanProjector& projector, perception::StreamMap& stream,
+                        perception::HitGrid* map) {
+  const auto& pts = projector.points();
+  if (map != nullptr) {
+    for (const perception::WorldPoint& w : pts) map->add(w.x, w.y, w.z);
+  }
+  return stream.ingest(pts.data(), pts.size());
+}
+
+}  // namespace
+
 void PoseFeedTask::run(core::TimeNs /*now*/) {
   const hal::PoseEstimate& e = pose.read();
   if (pose.valid) history->push(e.stamp, e.pose);
@@ -74,7 +89,7 @@ void PoseFeedTask::run(core::TimeNs /*now*/) {
 void ChunkTask::run(core::TimeNs now) {
   if (history->size() == 0) return;
   const core::Pose2 p = history->at(history->newest_stamp());
-  if (stream->update(p.x, p.y, now)) ++chunks;
+  stream->update(p.x, p.y, now);  // a completed chunk is read from the stream (last_chunk)
 }
 
 void ScanTask::run(core::TimeNs now) {
@@ -105,11 +120,7 @@ void ScanTask::run(core::TimeNs now) {
     if (!s.gate.accept(history->at(scan.stamp))) continue;
     projector.clear();
     s.points += projector.add_scan(s.device->info(), scan, *history, s.mount, s.sensor_id);
-    const auto& pts = projector.points();
-    s.kept_points += stream->ingest(pts.data(), pts.size());
-    if (map != nullptr) {
-      for (const perception::WorldPoint& w : pts) map->add(w.x, w.y, w.z);
-    }
+    s.kept_points += keep_points(projector, *stream, map);
   }
 }
 
@@ -144,11 +155,7 @@ void LidarTask::run(core::TimeNs now) {
     if (!sweep_kept) continue;
     projector.clear();
     points += projector.add_lidar(batch, *history, mount, 10);
-    const auto& pts = projector.points();
-    kept_points += stream->ingest(pts.data(), pts.size());
-    if (map != nullptr) {
-      for (const perception::WorldPoint& p : pts) map->add(p.x, p.y, p.z);
-    }
+    kept_points += keep_points(projector, *stream, map);
   }
 }
 

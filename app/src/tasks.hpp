@@ -95,7 +95,6 @@ struct PoseFeedTask {
 struct ChunkTask {
   perception::StreamMap* stream = nullptr;
   perception::PoseHistory* history = nullptr;
-  std::uint64_t chunks = 0;
   void run(core::TimeNs now);
 };
 

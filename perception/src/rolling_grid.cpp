@@ -66,7 +66,6 @@ std::size_t RollingGrid::bytes() const {
 }
 
 void RollingGrid::clear_all() {
-  counters_.nodes_invalidated += used_;
   for (std::uint32_t c = 0; c < cells_; ++c) heads_[c] = kNone;
   std::memset(colmask_, 0, sizeof(std::uint64_t) * cells_ / static_cast<std::uint32_t>(n_[2]));
   std::memset(mask_, 0, cells_);
@@ -93,10 +92,6 @@ Box3 RollingGrid::box(int lx0, int lx1, int ly0, int ly1) const {
 }
 
 bool RollingGrid::locate(double x, double y, double z, Loc& loc) const {
-  // Cheap rejection first: most points of a stream fall outside the chunk.
-  if (!(x >= lo_[0] && x < hi_[0] && y >= lo_[1] && y < hi_[1] && z >= lo_[2] && z < hi_[2])) {
-    return false;
-  }
   const std::int64_t ix = ifloor(x * inv_voxel_);
   const std::int64_t iy = ifloor(y * inv_voxel_);
   const std::int64_t iz = ifloor((z - z_min_) * inv_voxel_);
@@ -115,7 +110,7 @@ bool RollingGrid::locate(double x, double y, double z, Loc& loc) const {
 
 bool RollingGrid::update(double x, double y, double z, std::uint32_t scx, std::uint32_t scy,
                          int sign) {
-  if (!active_ || degraded_) return false;
+  if (!active_ || degraded_) return false;  // callers test may_contain() first
   Loc loc;
   if (!locate(x, y, z, loc)) return false;
   if (pending_) {
@@ -216,7 +211,6 @@ void RollingGrid::free_slice(int axis, int p) {
   while (n != kNone) {
     const std::uint32_t next = nodes_[n].next[axis];
     release(n);
-    ++counters_.nodes_invalidated;
     n = next;
   }
   // Cells of the slice that left are the cells that enter: their change bits start clean.
@@ -528,7 +522,6 @@ bool RollingGrid::fit_step(std::uint32_t max_fits, std::uint32_t& fitted) {
     ++counters_.fits;
   }
   fitting_ = false;
-  ++counters_.fit_passes;
   return true;
 }
 
@@ -540,19 +533,16 @@ std::uint32_t RollingGrid::update_fits() {
 }
 
 std::uint32_t RollingGrid::fit_all() {
-  std::uint32_t fits = 0;
-  for (std::uint32_t i = 0; i < max_nodes_; ++i) {
-    Node& node = nodes_[i];
-    if (node.cell == kNone) continue;
-    int l[3];
-    logical_of(node.cell, l);
-    fit_node(node, l[0], l[1], l[2]);
-    ++fits;
-  }
+  // Every occupied voxel joins the pass; changes collected so far are dropped with the rest.
   std::memset(mask_, 0, cells_);
-  counters_.fits += fits;
-  ++counters_.fit_passes;
-  return fits;
+  for (std::uint32_t i = 0; i < max_nodes_; ++i) {
+    if (nodes_[i].cell != kNone) mask_[nodes_[i].cell] = 4;
+  }
+  fitting_ = true;
+  fit_next_ = 0;
+  std::uint32_t fitted = 0;
+  fit_step(0xFFFFFFFFU, fitted);
+  return fitted;
 }
 
 std::uint32_t RollingGrid::slice_count(int axis, int logical) const {

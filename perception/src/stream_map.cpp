@@ -55,7 +55,6 @@ inline bool StreamMap::add_point(const WorldPoint& p) {
     // A gap in time (the robot stood still): close this page and start the next one.
     const std::uint32_t end = (page + 1) * PointRing::kPage;
     for (std::uint32_t k = s; k < end; ++k) evict(k);
-    counters_.skipped_slots += end - s;
     ++counters_.page_skips;
     s = end == cap ? 0 : end;
     if (end == cap) wrapped_ = true;

@@ -54,11 +54,8 @@ class Chunker {
   }
 
   [[nodiscard]] std::size_t size() const { return size_; }
-  [[nodiscard]] std::uint64_t pushed() const { return pushed_; }
   [[nodiscard]] std::uint64_t produced() const { return produced_; }
   [[nodiscard]] std::uint64_t jumps() const { return jumps_; }
-  [[nodiscard]] double t_olap() const { return t_olap_; }
-  [[nodiscard]] double t_min() const { return t_min_; }
 
  private:
   [[nodiscard]] std::size_t idx(std::size_t k) const { return (first_ + k) % cap_; }
@@ -66,13 +63,12 @@ class Chunker {
     xs_[idx(size_)] = x;
     ys_[idx(size_)] = y;
     ++size_;
-    ++pushed_;
   }
   double* xs_ = nullptr;
   double* ys_ = nullptr;
   std::size_t cap_ = 0, first_ = 0, size_ = 0;
   double t_olap_ = 2.0, t_min_ = 5.66;
-  std::uint64_t pushed_ = 0, produced_ = 0, jumps_ = 0;
+  std::uint64_t produced_ = 0, jumps_ = 0;
 };
 
 }  // namespace strider::perception

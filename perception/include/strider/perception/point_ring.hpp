@@ -128,10 +128,6 @@ class PointRing {
     return true;
   }
 
-  [[nodiscard]] static std::size_t bytes_per_point() {
-    return sizeof(std::uint64_t) + sizeof(std::uint32_t) + sizeof(std::int16_t) +
-           sizeof(std::uint16_t) + 2 * sizeof(std::uint8_t);
-  }
   [[nodiscard]] std::uint32_t capacity() const { return capacity_; }
   [[nodiscard]] bool occupied(std::uint32_t i) const { return pos_[i] != PointCodec::kEmpty; }
   [[nodiscard]] std::uint64_t packed(std::uint32_t i) const { return pos_[i]; }

@@ -29,13 +29,11 @@ struct RollingCounters {
   std::uint64_t resets = 0;         // moves farther than the grid: rebuilt from scratch
   std::uint64_t clamped_moves = 0;  // moves cut to the alpha bound (finished next chunk)
   std::uint64_t slices_invalidated = 0;
-  std::uint64_t nodes_invalidated = 0;
   std::uint64_t refill_visited = 0;       // static-grid superset points looked at
   std::uint64_t refill_added = 0;         // of those, inside R_new
   std::uint64_t inventory_exhausted = 0;  // points not added: no node left
   std::uint64_t remove_misses = 0;        // removals of points the grid did not hold
   std::uint64_t fits = 0;                 // voxel fits computed (each covers every radius)
-  std::uint64_t fit_passes = 0;
 };
 
 class RollingGrid {
@@ -71,7 +69,6 @@ class RollingGrid {
   std::uint32_t begin_move(double cx, double cy, const StaticGrid& sg);
   void begin_rebuild(std::int64_t gx0, std::int64_t gy0, const StaticGrid& sg);
   bool refill_step(const StaticGrid& sg, const PointRing& ring, std::uint64_t max_visits);
-  [[nodiscard]] bool refill_pending() const { return pending_; }
 
   // A cheap test the caller can make first: false means the point is certainly outside.
   [[nodiscard]] bool may_contain(double x, double y, double z) const {
@@ -110,7 +107,6 @@ class RollingGrid {
   [[nodiscard]] std::int64_t gy0() const { return g0_[1]; }
   [[nodiscard]] double z_min() const { return z_min_; }
   [[nodiscard]] int max_shift(int axis) const { return max_shift_[axis]; }
-  [[nodiscard]] int radius_cells(int r) const { return k_[r]; }
   [[nodiscard]] std::uint32_t nodes_used() const { return used_; }
   [[nodiscard]] std::uint32_t nodes_peak() const { return peak_; }
   [[nodiscard]] std::uint32_t inventory() const { return max_nodes_; }

@@ -131,14 +131,6 @@ class StaticGrid {
     return complete;
   }
 
-  // Points in one cell (0 when empty).
-  [[nodiscard]] std::uint32_t count(std::uint32_t cell) const {
-    return heads_[cell] == kNone ? 0 : nodes_[heads_[cell]].count;
-  }
-  [[nodiscard]] std::uint32_t newest(std::uint32_t cell) const {
-    return heads_[cell] == kNone ? kNone : nodes_[heads_[cell]].tail;
-  }
-
   // Debug-time invariant check: every list runs oldest to newest, ends at the node's tail, holds
   // exactly the points whose position lies in its cell, and the node counts add up. O(ring) work.
   [[nodiscard]] bool check_invariants(const PointRing& ring, std::uint32_t oldest_slot,

@@ -25,7 +25,6 @@ struct StreamCounters {
   std::uint64_t pool_drops = 0;  // static-grid node pool empty: dropped
   std::uint64_t evicted = 0;     // overwritten by the ring
   std::uint64_t page_skips = 0;  // time-base pages closed early by a gap in time
-  std::uint64_t skipped_slots = 0;
 };
 
 struct ChunkInfo {
