@@ -40,5 +40,29 @@ perception:
     min_spread: 0.05            # lambda1 / lambda2 below this: a line
     vertical_deg: 20.0          # normal within this of horizontal: vertical surface
     horizontal_deg: 20.0        # normal within this of vertical: horizontal surface
+    voxel_max_curvature: 0.10   # the same bound for a voxel's own points (10 noise sigmas wide)
+    voxel_min_spread: 0.25      # and its line bound (a noisy scan line on a wall is a ribbon)
+  flush_after_still: 1.0        # s standing still before the queued chunks are built anyway
+  structures:                   # door and stair detection on each chunk (docs/perception.md)
+    floor_max_z: 0.06           # m: horizontal voxels below are floor
+    wall_full: 0.6              # m of vertical surface that make a column a full wall
+    doors:
+      width: [0.7, 1.2]         # m, the opening
+      jamb: 0.4                 # m of wall needed on both sides
+      wall_height: 1.4          # m the walls' vertical surface must reach (furniture does not)
+      clearance: 0.6            # m either side of the wall line that must hold nothing vertical
+      floor_depth: 0.6          # m beyond the wall band searched for floor, both sides
+      threshold: 0.75           # fused score in [0, 1]
+    stairs:
+      rise: [0.13, 0.22]        # m
+      run: [0.22, 0.35]         # m
+      min_steps: 5
+      min_steps_open: 4         # where the flight's top runs out of the observed region
+      min_width: 0.5            # m of treads repeating the riser pattern side by side
+      threshold: 0.6            # fused score in [0, 1]
+    nms_radius: 0.5             # m between two detections of one chunk
+    merge_radius: 0.6           # m: a detection this close to a known door is that door
+    max_doors: 128              # world-frame list capacity
+    max_stairs: 32
 report:
   progress_period: 10.0         # simulated seconds between progress lines

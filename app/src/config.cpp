@@ -442,6 +442,46 @@ perception::GridExtent read_grid(Reader r, double max_cells) {
   return g;
 }
 
+void read_structures(Reader& r, perception::StructureParams& s) {
+  s.floor_max_z = r.number("floor_max_z", 0.0, 0.5);
+  s.wall_full = r.number("wall_full", 0.05, 10.0);
+  {
+    Reader d = r.child("doors");
+    const auto w = d.numbers<2>("width", 0.3, 5.0);
+    if (w[1] < w[0]) d.fail("width", "expected [min, max] with min <= max");
+    s.door_min_width = w[0];
+    s.door_max_width = w[1];
+    s.door_jamb = d.number("jamb", 0.1, 2.0);
+    s.door_wall_height = d.number("wall_height", 0.1, 10.0);
+    s.door_clearance = d.number("clearance", 0.1, 2.0);
+    s.door_floor_depth = d.number("floor_depth", 0.1, 3.0);
+    s.door_threshold = d.number("threshold", 0.0, 1.0);
+    d.finish();
+  }
+  {
+    Reader st = r.child("stairs");
+    const auto rise = st.numbers<2>("rise", 0.03, 0.5);
+    const auto run = st.numbers<2>("run", 0.1, 1.0);
+    if (rise[1] < rise[0]) st.fail("rise", "expected [min, max] with min <= max");
+    if (run[1] < run[0]) st.fail("run", "expected [min, max] with min <= max");
+    s.rise_min = rise[0];
+    s.rise_max = rise[1];
+    s.run_min = run[0];
+    s.run_max = run[1];
+    s.stair_min_steps = static_cast<std::uint32_t>(st.integer("min_steps", 3, 100));
+    s.stair_min_steps_open =
+        static_cast<std::uint32_t>(st.integer("min_steps_open", 3, s.stair_min_steps));
+    s.stair_min_width = st.number("min_width", 0.2, 10.0);
+    s.stair_threshold = st.number("threshold", 0.0, 1.0);
+    st.finish();
+  }
+  s.nms_radius = r.number("nms_radius", 0.1, 5.0);
+  s.merge_radius = r.number("merge_radius", 0.1, 5.0);
+  s.max_doors = static_cast<std::uint32_t>(r.integer("max_doors", 1, 100000));
+  s.max_stairs = static_cast<std::uint32_t>(r.integer("max_stairs", 1, 100000));
+  r.finish();
+}
+
 ParamsConfig read_params(const std::string& file) {
   Reader top(load_file(file), file, "");
   ParamsConfig p;
@@ -564,7 +604,25 @@ ParamsConfig read_params(const std::string& file) {
       pp.min_spread = pl.number("min_spread", 0.0, 1.0);
       pp.vertical_deg = pl.number("vertical_deg", 0.0, 45.0);
       pp.horizontal_deg = pl.number("horizontal_deg", 0.0, 45.0);
+      pp.voxel_max_curvature = pl.number("voxel_max_curvature", 0.0, 1.0 / 3.0);
+      pp.voxel_min_spread = pl.number("voxel_min_spread", 0.0, 1.0);
       pl.finish();
+    }
+    p.streaming.flush_after_still = pr.number("flush_after_still", 0.1, 600.0);
+    {
+      Reader st = pr.child("structures");
+      read_structures(st, p.structures);
+      // The detector sees only what the rolling grid holds.
+      const double z_hi = p.streaming.rolling_grid.max[2];
+      const double z_lo = p.streaming.rolling_grid.min[2];
+      const std::string inside = "expected a height inside the rolling grid (" + fmt_num(z_lo) +
+                                 " to " + fmt_num(z_hi) + " m)";
+      if (p.structures.door_wall_height > z_hi || p.structures.door_wall_height <= z_lo) {
+        st.fail("doors.wall_height", inside);
+      }
+      if (p.structures.floor_max_z <= z_lo || p.structures.floor_max_z >= z_hi) {
+        st.fail("floor_max_z", inside);
+      }
     }
     pr.finish();
   }

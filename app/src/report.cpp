@@ -211,6 +211,7 @@ void write_stream(JsonWriter& j, const Parts& p) {
   j.field("count", m.last_chunk().sequence);
   j.field("queue", static_cast<std::uint64_t>(m.chunker().size()));
   j.field("path_jumps", m.chunker().jumps());
+  j.field("flushed", m.flushed_chunks());
   if (m.last_chunk().sequence > 0) {
     const perception::ChunkInfo& last = m.last_chunk();
     j.begin_object("last");
@@ -225,6 +226,30 @@ void write_stream(JsonWriter& j, const Parts& p) {
     j.end_object();
   }
   j.end_object();
+  {
+    // Door and stair detection (docs/perception.md); the structures themselves are in
+    // detections[].
+    const perception::DetectorCounters& dc = p.detector.counters();
+    j.begin_object("structures");
+    j.field("memory_bytes", static_cast<std::uint64_t>(p.detector.bytes()));
+    j.field("chunks_searched", dc.chunks);
+    j.field("doors", static_cast<std::uint64_t>(p.structures.door_count()));
+    j.field("stairs", static_cast<std::uint64_t>(p.structures.stair_count()));
+    j.field("wall_angle_deg", p.detector.wall_angle() * 180.0 / M_PI);
+    j.field("door_candidates", dc.door_candidates);
+    j.field("stair_groups", dc.stair_components);
+    j.field("stair_candidates", dc.stair_candidates);
+    j.field("stair_few_steps", dc.stair_few_steps);
+    j.field("stair_irregular", dc.stair_irregular);
+    j.field("stair_narrow", dc.stair_narrow);
+    j.field("stairs_refuted", p.structures.refuted());
+    j.field("candidates_dropped", dc.candidates_dropped);
+    j.field("list_full", p.structures.full_drops());
+    j.field("labelled_points", p.labeler.labelled());
+    j.field("label_visits", p.labeler.visited());
+    j.field("label_jobs_dropped", p.labeler.dropped());
+    j.end_object();
+  }
   j.begin_object("pose_history");
   j.field("extrapolated", p.pose_history.extrapolated());
   j.field("clamped", p.pose_history.clamped());

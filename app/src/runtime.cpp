@@ -139,8 +139,22 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   hal::PoseSource& pose_source = p.plant.pose_source();
   p.pose_feed_task.pose.source = &pose_source;
   p.pose_feed_task.history = &p.pose_history;
+  // Door and stair detection on each chunk, and the world-frame list of what it found.
+  const perception::RollingGrid& rg = p.stream.rolling();
+  if (!p.detector.init(p.perception_arena, config_.params.structures, rg.nx(), rg.ny(), rg.nz(),
+                       rg.voxel(), rg.z_min()) ||
+      !p.structures.init(p.perception_arena, config_.params.structures) ||
+      !p.labeler.init(p.perception_arena, 2 * perception::StructureDetector::kMaxCandidates)) {
+    error.set("init: %s: perception.structures: the detector's buffers do not fit",
+              config_.params.file.c_str());
+    return false;
+  }
   p.chunk_task.stream = &p.stream;
   p.chunk_task.history = &p.pose_history;
+  p.chunk_task.detector = &p.detector;
+  p.chunk_task.structures = &p.structures;
+  p.chunk_task.labeler = &p.labeler;
+  p.chunk_task.cpu_clock = &p.host_clock;
   for (std::size_t i = 0; i < p.scan_task.count; ++i) {
     p.scan_task.slots[i].gate.configure(config_.params.streaming.scanner_gate);
   }
@@ -422,6 +436,29 @@ std::uint64_t Runtime::chunks_completed() const {
   return parts_->stream.last_chunk().sequence;
 }
 
+std::vector<Runtime::ChunkWork> Runtime::chunk_work() const {
+  const ChunkTask& t = parts_->chunk_task;
+  std::vector<ChunkWork> out;
+  const std::size_t n = std::min(t.timing_count, ChunkTask::kTimings);
+  for (std::size_t i = t.timing_count - n; i < t.timing_count; ++i) {
+    const ChunkTiming& c = t.timings[i % ChunkTask::kTimings];
+    out.push_back({static_cast<double>(c.build_ns) * 1e-3, static_cast<double>(c.detect_ns) * 1e-3,
+                   static_cast<double>(c.label_ns) * 1e-3, c.fits});
+  }
+  return out;
+}
+
+std::uint64_t Runtime::structure_searches() const {
+  return parts_->chunk_task.detections;
+}
+
+std::size_t Runtime::doors_found() const {
+  return parts_->structures.door_count();
+}
+std::size_t Runtime::stairs_found() const {
+  return parts_->structures.stair_count();
+}
+
 std::size_t Runtime::total_bytes() const {
   std::size_t total = 0;
   for (const MemoryRow& r : memory_rows()) total += r.bytes;
@@ -473,13 +510,18 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   // The mission ends early once the route is done and the robot has come to rest (or a few
   // seconds after the route is done, whatever the robot does).
   const core::TimeNs settle = core::from_seconds(3.0);
+  const core::TimeNs drain_limit =
+      core::from_seconds(3.0 + config_.params.streaming.flush_after_still + 5.0);
   core::TimeNs done_at = -1;
   auto finished = [&](core::TimeNs t) {
     if (!options.stop_when_done || !p.nav_task.follower.done()) return false;
     if (done_at < 0) done_at = t;
     const hal::sim::BodyState b = p.body.state();
     const bool at_rest = std::fabs(b.speed) < 0.01 && std::fabs(b.yaw_rate) < 0.02;
-    return (at_rest && t - done_at > core::from_ms(200)) || t - done_at > settle;
+    // A robot at rest flushes its chunk queue (flush_after_still); the run waits for the
+    // last chunks' structure detection, within a bound.
+    const bool settled = (at_rest && t - done_at > core::from_ms(200)) || t - done_at > settle;
+    return (settled && p.chunk_task.idle()) || t - done_at > drain_limit;
   };
   auto progress = [&](core::TimeNs sim, core::TimeNs wall) {
     write_progress(core::to_seconds(sim), options.duration_s, p.plant.distance(),
@@ -560,6 +602,17 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
     call_hook(hooks, &RunHooks::on_stop);
     summary.ticks = done;
     summary.sim_time_s = core::to_seconds(static_cast<core::TimeNs>(done) * tick);
+  }
+  // What perception found, for the report and the map (after the steady state).
+  p.door_detections.clear();
+  p.stair_detections.clear();
+  for (std::size_t i = 0; i < p.structures.door_count(); ++i) {
+    const perception::Door& d = p.structures.doors()[i];
+    p.door_detections.push_back({d.x, d.y, d.yaw, d.width, d.score});
+  }
+  for (std::size_t i = 0; i < p.structures.stair_count(); ++i) {
+    const perception::Stairs& s = p.structures.stairs()[i];
+    p.stair_detections.push_back({s.x, s.y, s.yaw, static_cast<double>(s.steps), s.score});
   }
   summary.route_done = p.nav_task.follower.done();
   summary.wall_time_s = core::to_seconds(p.host_clock.now() - wall0);

@@ -59,6 +59,9 @@ struct Runtime::Parts {
   std::vector<Detection> stair_detections;
   perception::HitGrid map;
   perception::StreamMap stream;
+  perception::StructureDetector detector;
+  perception::StructureMap structures;
+  perception::StructureLabeler labeler;
   perception::PoseHistory pose_history;
   PoseFeedTask pose_feed_task;
   ChunkTask chunk_task;

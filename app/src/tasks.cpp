@@ -89,7 +89,39 @@ void PoseFeedTask::run(core::TimeNs /*now*/) {
 void ChunkTask::run(core::TimeNs now) {
   if (history->size() == 0) return;
   const core::Pose2 p = history->at(history->newest_stamp());
-  stream->update(p.x, p.y, now);  // a completed chunk is read from the stream (last_chunk)
+  const core::TimeNs t0 = cpu_clock != nullptr ? cpu_clock->now() : 0;
+  auto took = [&] { return cpu_clock != nullptr ? cpu_clock->now() - t0 : 0; };
+  switch (stage) {
+    case Stage::kDetect:
+      detector->build_histograms(stream->rolling());
+      detector->detect();
+      structures->update(*detector, now);
+      labeler->enqueue(*structures, stream->static_grid());
+      ++detections;
+      current.detect_ns = took();
+      stage = Stage::kLabel;
+      return;
+    case Stage::kLabel: {
+      // As many cycles as the regions need, each looking at a bounded number of points.
+      const bool done = labeler->step(*stream, stream->params().chunk_step.max_refill_points);
+      current.label_ns += took();
+      if (!done) return;
+      timings[timing_count++ % kTimings] = current;
+      stage = Stage::kChunking;
+      return;
+    }
+    case Stage::kChunking:
+      break;
+  }
+  // A completed chunk is read from the stream (last_chunk) and handed to the detector.
+  const bool was_building = stream->chunk_in_progress();
+  const bool done = stream->update(p.x, p.y, now);
+  if (!was_building && (done || stream->chunk_in_progress())) current = ChunkTiming{};
+  if (was_building || done || stream->chunk_in_progress()) current.build_ns += took();
+  if (done && detector != nullptr) {
+    current.fits = stream->last_chunk().fits;
+    stage = Stage::kDetect;
+  }
 }
 
 void ScanTask::run(core::TimeNs now) {

@@ -11,6 +11,7 @@
 #include "strider/core/geometry.hpp"
 #include "strider/hal/can_bus.hpp"
 #include "strider/hal/canopen/cia402_master.hpp"
+#include "strider/hal/clock.hpp"
 #include "strider/hal/gpio.hpp"
 #include "strider/hal/imu.hpp"
 #include "strider/hal/laser_scanner.hpp"
@@ -25,6 +26,7 @@
 #include "strider/perception/pose_history.hpp"
 #include "strider/perception/scan_projector.hpp"
 #include "strider/perception/stream_map.hpp"
+#include "strider/perception/structures.hpp"
 
 namespace strider::app {
 
@@ -92,9 +94,30 @@ struct PoseFeedTask {
 };
 
 // Path-driven chunking: moves the rolling grid to the next chunk when the robot has left it.
+struct ChunkTiming {
+  core::TimeNs build_ns = 0, detect_ns = 0, label_ns = 0;
+  std::uint32_t fits = 0;
+};
+
+// Chunking and, once a chunk is complete, structure detection on it (next cycle) and the
+// labelling of the points of what it found (the cycle after), so no cycle does all three.
 struct ChunkTask {
   perception::StreamMap* stream = nullptr;
   perception::PoseHistory* history = nullptr;
+  perception::StructureDetector* detector = nullptr;
+  perception::StructureMap* structures = nullptr;
+  perception::StructureLabeler* labeler = nullptr;
+  const hal::Clock* cpu_clock = nullptr;  // host time, for the per-chunk work figures
+  enum class Stage : std::uint8_t { kChunking, kDetect, kLabel };
+  Stage stage = Stage::kChunking;
+  std::uint64_t detections = 0;  // chunks the detector ran on
+  // Host time each chunk took: building it (refill and fit steps), detection, labelling. The
+  // last kTimings chunks are kept (the benchmark reads them; host time is not in the report).
+  static constexpr std::size_t kTimings = 512;
+  ChunkTiming timings[kTimings] = {};
+  std::size_t timing_count = 0;  // chunks timed in all
+  ChunkTiming current{};
+  [[nodiscard]] bool idle() const { return stage == Stage::kChunking && stream->drained(); }
   void run(core::TimeNs now);
 };
 

@@ -28,6 +28,9 @@ bool RollingGrid::init(core::Arena& arena, const GridExtent& g, std::uint32_t ma
   units_per_m_ = static_cast<double>(kU) / voxel_;
   z_min_ = g.min[2];
   planes_ = planes;
+  own_planes_ = planes;
+  own_planes_.max_curvature = planes.voxel_max_curvature;
+  own_planes_.min_spread = planes.voxel_min_spread;
   for (int a = 0; a < 2; ++a) {
     max_shift_[a] = std::max(1, static_cast<int>(std::floor((1.0 - alpha) * n_[a] + 1e-9)));
   }
@@ -431,6 +434,7 @@ void RollingGrid::fit_node(Node& node, int lx, int ly, int lz) {
   std::int64_t s2[kRadii][6] = {};
   const int k = k_max_;
   const int nx = n_[0], nz = n_[2];
+  const double unit = voxel_ / static_cast<double>(kU);
   for (int b = std::max(-k, -ly); b <= std::min(k, n_[1] - 1 - ly); ++b) {
     const int py = phys(1, ly + b);
     for (int a = std::max(-k, -lx); a <= std::min(k, nx - 1 - lx); ++a) {
@@ -464,6 +468,12 @@ void RollingGrid::fit_node(Node& node, int lx, int ly, int lz) {
         // Each neighbour goes into the shell of the smallest radius covering it; the sums per
         // radius are the shells' running totals, below.
         const int cheb = std::max(ab, std::abs(c));
+        if (cheb == 0) {
+          double o1[3], o2[6];
+          for (int i = 0; i < 3; ++i) o1[i] = static_cast<double>(t1[i]) * unit;
+          for (int i = 0; i < 6; ++i) o2[i] = static_cast<double>(t2[i]) * unit * unit;
+          node.own = fit_plane(static_cast<double>(n), o1, o2, own_planes_);
+        }
         int r = 0;
         while (cheb > k_[r]) ++r;
         cnt[r] += n;
@@ -477,7 +487,6 @@ void RollingGrid::fit_node(Node& node, int lx, int ly, int lz) {
     for (int i = 0; i < 3; ++i) s1[r][i] += s1[r - 1][i];
     for (int i = 0; i < 6; ++i) s2[r][i] += s2[r - 1][i];
   }
-  const double unit = voxel_ / static_cast<double>(kU);
   for (int r = 0; r < kRadii; ++r) {
     double d1[3], d2[6];
     for (int i = 0; i < 3; ++i) d1[i] = static_cast<double>(s1[r][i]) * unit;

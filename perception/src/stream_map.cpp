@@ -7,6 +7,10 @@
 
 namespace strider::perception {
 
+namespace {
+constexpr double kStillRadius = 0.02;  // m: closer than this to where it stopped is standing still
+}  // namespace
+
 bool StreamMap::init(core::Arena& arena, const StreamingParams& params) {
   params_ = params;
   const std::size_t before = arena.bytes();
@@ -95,9 +99,20 @@ std::size_t StreamMap::ingest(const WorldPoint* points, std::size_t n) {
 }
 
 bool StreamMap::update(double x, double y, core::TimeNs now) {
+  if (moved_at_ < 0 || std::hypot(x - still_x_, y - still_y_) > kStillRadius) {
+    still_x_ = x;
+    still_y_ = y;
+    moved_at_ = now;
+  }
   if (phase_ == Phase::kIdle) {
     double cx = 0, cy = 0;
-    if (!chunker_.update(x, y, cx, cy)) return false;
+    if (!chunker_.update(x, y, cx, cy)) {
+      if (core::to_seconds(now - moved_at_) < params_.flush_after_still ||
+          !chunker_.release(cx, cy)) {
+        return false;
+      }
+      ++flushed_;
+    }
     before_ = rolling_.counters();
     was_active_ = rolling_.active();
     next_ = ChunkInfo{};

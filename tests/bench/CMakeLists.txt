@@ -28,3 +28,7 @@ endif()
 target_link_libraries(strider_bench_stream PRIVATE strider_bench_stream_ref strider::app
   strider::hal_sim strider::perception strider::options)
 target_compile_definitions(strider_bench_stream PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(strider_bench_structures bench_structures.cpp)
+target_link_libraries(strider_bench_structures PRIVATE strider::app strider::options)
+target_compile_definitions(strider_bench_structures PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

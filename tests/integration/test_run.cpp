@@ -28,9 +28,11 @@ struct RunOutput {
   std::vector<std::pair<std::size_t, TimeNs>> trace;
 };
 
-RunOutput run_mission(std::uint64_t seed, double seconds, const char* file = "office.yaml") {
-  MissionConfig mission =
-      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/" + file);
+RunOutput run_mission(std::uint64_t seed, double seconds, const char* file = "office.yaml",
+                      const char* world = nullptr) {
+  MissionConfig mission = load_mission(
+      std::string(STRIDER_SOURCE_DIR) + "/config/missions/" + file,
+      world != nullptr ? std::string(STRIDER_SOURCE_DIR) + "/" + world : std::string());
   Runtime runtime(std::move(mission));
   ErrorText err;
   EXPECT_TRUE(runtime.init(seed, RunMode::kLockstep, err)) << err.text;
@@ -160,6 +162,44 @@ TEST(Run, OfficeMissionCompletes) {
   EXPECT_GT(r.report["sensors"]["coronal_lidar"]["kept_scans"].as<std::uint64_t>(), 1000U);
   // Chunks are built in work-bounded steps over several cycles, not in one long one.
   EXPECT_GE(pc["chunks"]["last"]["steps"].as<int>(), 2);
+}
+
+// End to end on a small world: both doors are found where they are and the recess is not a
+// door; the flight is found once; the points of both carry their labels; the robot's stop at
+// the goal flushed the chunks it had not built yet.
+TEST(Run, SmallWorldDoorsAndStairsAreFoundWhereTheyAre) {
+  const RunOutput r =
+      run_mission(2, 120.0, "office.yaml", "tests/integration/worlds/doors_small.yaml");
+  ASSERT_TRUE(r.report["mission"]["completed"].as<bool>());
+  const YAML::Node doors = r.report["detections"]["doors"];
+  ASSERT_EQ(doors.size(), 2U);
+  const double truth[2][3] = {{3.0, 1.5, 0.9}, {5.5, -1.5, 1.0}};
+  for (const auto& t : truth) {
+    int hits = 0;
+    for (const auto& d : doors) {
+      const double along = std::fabs(d["x"].as<double>() - t[0]);
+      const double across = std::fabs(d["y"].as<double>() - t[1]);
+      if (along < 0.1 && across < 0.2) {
+        ++hits;
+        EXPECT_NEAR(d["width"].as<double>(), t[2], 0.15);
+        EXPECT_LT(std::fabs(std::sin(d["yaw"].as<double>())), 0.05);  // along the wall (x)
+      }
+    }
+    EXPECT_EQ(hits, 1) << "door at " << t[0] << ", " << t[1];
+  }
+  const YAML::Node stairs = r.report["detections"]["stairs"];
+  ASSERT_EQ(stairs.size(), 1U);
+  // Footprint x 8.2 .. 9.88, y -1.15 .. -0.25; rising along +x.
+  EXPECT_GT(stairs[0]["x"].as<double>(), 8.2);
+  EXPECT_LT(stairs[0]["x"].as<double>(), 9.9);
+  EXPECT_NEAR(stairs[0]["y"].as<double>(), -0.7, 0.25);
+  EXPECT_LT(std::fabs(stairs[0]["yaw"].as<double>()), 0.1);
+  EXPECT_GE(stairs[0]["steps"].as<int>(), 5);
+  const YAML::Node st = r.report["perception"]["structures"];
+  EXPECT_GT(st["labelled_points"].as<std::uint64_t>(), 1000U);
+  EXPECT_EQ(st["label_jobs_dropped"].as<std::uint64_t>(), 0U);
+  EXPECT_GE(r.report["perception"]["chunks"]["flushed"].as<std::uint64_t>(), 1U);
+  EXPECT_EQ(r.report["perception"]["chunks"]["queue"].as<std::uint64_t>(), 0U);
 }
 
 YAML::Node find_fault(const YAML::Node& faults, const std::string& kind) {

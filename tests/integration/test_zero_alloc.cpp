@@ -87,6 +87,9 @@ TEST(ZeroAllocation, FaultScheduleAndRecoveryAllocateNothing) {
   EXPECT_DOUBLE_EQ(summary.sim_time_s, 46.0);
   // The streaming grids moved to new chunks (rolls, refills, refits) inside the window.
   EXPECT_GE(runtime.chunks_completed(), 2U);
+  // ... and the structure detector searched them, found doors and labelled their points.
+  EXPECT_GE(runtime.structure_searches(), 2U);
+  EXPECT_GE(runtime.doors_found(), 1U);
   EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
 }

@@ -8,6 +8,8 @@ strider_test(strider_unit_modules SOURCES test_modules.cpp
   LIBS strider::perception strider::nav LABELS unit)
 strider_test(strider_unit_stream SOURCES test_stream.cpp
   LIBS strider::perception LABELS unit)
+strider_test(strider_unit_structures SOURCES test_structures.cpp
+  LIBS strider::perception LABELS unit)
 strider_test(strider_unit_config SOURCES test_config.cpp
   LIBS strider::app LABELS unit)
 strider_test(strider_unit_clock SOURCES test_clock_conformance.cpp

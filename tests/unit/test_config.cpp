@@ -126,6 +126,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"RadiiOutOfOrder", "default.yaml", "radii: [0.15, 0.25, 0.40]",
                 "radii: [0.25, 0.15, 0.40]",
                 "default.yaml: perception.planes.radii: expected radii in increasing order"},
+        BadCase{"DoorWallAboveGrid", "default.yaml", "      wall_height: 1.4",
+                "      wall_height: 2.0",
+                "default.yaml: perception.structures.doors.wall_height: expected a height inside "
+                "the rolling grid (-0.05 to 1.45 m)"},
+        BadCase{"RiseRangeReversed", "default.yaml", "      rise: [0.13, 0.22]",
+                "      rise: [0.22, 0.13]",
+                "default.yaml: perception.structures.stairs.rise: expected [min, max] with min <= "
+                "max"},
+        BadCase{"OpenStepsAboveSteps", "default.yaml", "      min_steps_open: 4",
+                "      min_steps_open: 6",
+                "default.yaml: perception.structures.stairs.min_steps_open: expected an integer "
+                "in [3, 5], got 6"},
         BadCase{"StaticGridTooFine", "default.yaml", "    voxel: 0.5", "    voxel: 0.01",
                 "default.yaml: perception.static_grid.voxel: expected at most 5e+07 cells"},
         BadCase{"MotionGateNegative", "default.yaml", "scanner:        {translation: 0.005",

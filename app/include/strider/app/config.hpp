@@ -13,6 +13,7 @@
 #include "strider/hal/sim/world_spec.hpp"
 #include "strider/nav/command_limiter.hpp"
 #include "strider/perception/params.hpp"
+#include "strider/perception/structures.hpp"
 
 namespace strider::app {
 
@@ -155,6 +156,7 @@ struct ParamsConfig {
   bool sched_fifo = true;
   std::vector<GroupConfig> groups;
   perception::StreamingParams streaming{};
+  perception::StructureParams structures{};
   double progress_period_s = 10.0;
 };
 

@@ -70,6 +70,17 @@ class Runtime {
   [[nodiscard]] std::size_t total_bytes() const;
   // Chunks the streaming architecture completed (the rolling grid moved and was refitted).
   [[nodiscard]] std::uint64_t chunks_completed() const;
+  // Host time of the last chunks' work (the structure benchmark): building the chunk (refill
+  // and plane fits), door and stair detection, labelling.
+  struct ChunkWork {
+    double build_us = 0, detect_us = 0, label_us = 0;
+    std::uint32_t fits = 0;
+  };
+  [[nodiscard]] std::vector<ChunkWork> chunk_work() const;
+  // Chunks the structure detector searched, and the structures found so far.
+  [[nodiscard]] std::uint64_t structure_searches() const;
+  [[nodiscard]] std::size_t doors_found() const;
+  [[nodiscard]] std::size_t stairs_found() const;
   // Writes DIR/map.png: the top view of the run (docs/report.md).
   [[nodiscard]] bool write_map(const std::string& path, ErrorText& error) const;
 

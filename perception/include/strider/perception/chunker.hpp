@@ -53,6 +53,17 @@ class Chunker {
     return true;
   }
 
+  // The front chunk now, however near the robot is (a robot that stopped for good).
+  bool release(double& cx, double& cy) {
+    if (size_ == 0) return false;
+    cx = xs_[first_];
+    cy = ys_[first_];
+    first_ = idx(1);
+    --size_;
+    ++produced_;
+    return true;
+  }
+
   [[nodiscard]] std::size_t size() const { return size_; }
   [[nodiscard]] std::uint64_t produced() const { return produced_; }
   [[nodiscard]] std::uint64_t jumps() const { return jumps_; }

@@ -40,6 +40,12 @@ struct PlaneParams {
   double min_spread = 0.05;      // lambda1 / lambda2 below this: a line, not a plane
   double vertical_deg = 20.0;    // normal within this of horizontal: a vertical surface
   double horizontal_deg = 20.0;  // normal within this of vertical: a horizontal surface
+  // The voxel's own points get a fit too (fine detail such as stair treads). A voxel is only
+  // ten range-noise sigmas wide, so its flatness bound is looser than the neighbourhoods'.
+  double voxel_max_curvature = 0.10;
+  // ... and its spread bound is tighter: one scan line on a wall, widened by range noise, is a
+  // ribbon (lambda1 / lambda2 ~ 0.1) whose flat direction is not the wall's.
+  double voxel_min_spread = 0.25;
 };
 
 // Work per cycle for building a chunk, so the perception group keeps its period.
@@ -60,6 +66,9 @@ struct StreamingParams {
   MotionGate lidar_gate{0.05, 0.035};
   PlaneParams planes{};
   ChunkStep chunk_step{};
+  // A robot that stood still this long (s) has scanned all it will from here: the chunks
+  // queued ahead of it are built without waiting for it to drive on.
+  double flush_after_still = 1.0;
 };
 
 }  // namespace strider::perception

@@ -48,6 +48,7 @@ class RollingGrid {
     std::uint32_t prev[3] = {kNone, kNone, kNone};  // slice lists: x, y, z
     std::uint32_t next[3] = {kNone, kNone, kNone};
     PlaneFit fit[kRadii];
+    PlaneFit own;  // the voxel's own points
   };
 
   [[nodiscard]] bool init(core::Arena& arena, const GridExtent& g, std::uint32_t max_nodes,
@@ -167,6 +168,7 @@ class RollingGrid {
   int k_[kRadii] = {1, 2, 4};
   int k_max_ = 4;
   PlaneParams planes_{};
+  PlaneParams own_planes_{};  // planes_ with the voxel's own flatness bound
   bool active_ = false;
   bool degraded_ = false;  // the inventory ran out: rebuilt at the next move
   // Entered region since the last refill, in logical cells: x in [new_x0, new_x1) over all y,

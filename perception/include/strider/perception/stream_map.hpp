@@ -51,6 +51,9 @@ class StreamMap {
   // last_chunk()).
   bool update(double x, double y, core::TimeNs now);
   [[nodiscard]] bool chunk_in_progress() const { return phase_ != Phase::kIdle; }
+  // No chunk being built and none queued: everything scanned so far has been chunked (a robot
+  // standing still gets there after params.flush_after_still).
+  [[nodiscard]] bool drained() const { return phase_ == Phase::kIdle && chunker_.size() == 0; }
 
   [[nodiscard]] const PointRing& ring() const { return ring_; }
   PointRing& ring() { return ring_; }
@@ -60,6 +63,8 @@ class StreamMap {
   [[nodiscard]] const Chunker& chunker() const { return chunker_; }
   [[nodiscard]] const StreamCounters& counters() const { return counters_; }
   [[nodiscard]] const ChunkInfo& last_chunk() const { return last_; }
+  // Chunks built early because the robot stood still.
+  [[nodiscard]] std::uint64_t flushed_chunks() const { return flushed_; }
   [[nodiscard]] const StreamingParams& params() const { return params_; }
   // The slot that will be overwritten next (the oldest point once the ring has wrapped).
   [[nodiscard]] std::uint32_t oldest_slot() const { return wrapped_ ? head_ : 0; }
@@ -83,6 +88,9 @@ class StreamMap {
   Phase phase_ = Phase::kIdle;
   RollingCounters before_{};
   bool was_active_ = false;
+  double still_x_ = 0, still_y_ = 0;  // where the robot was when it last moved
+  core::TimeNs moved_at_ = -1;
+  std::uint64_t flushed_ = 0;
   std::uint32_t head_ = 0;
   bool wrapped_ = false;
   std::size_t bytes_ = 0;
