@@ -737,22 +737,29 @@ bool StructureDetector::analyse_flight(const Component& c, int axis, int dir, St
   const double r_v =
       std::clamp(riser / (best_n - 1) - (n_inside > 0 ? inside / n_inside : 0.0), 0.0, 1.0);
   const double score = std::sqrt(r_v * r_h);
-  // Open top: the rows past the last tread are outside the grid or unseen, or the next tread
-  // would stand above the grid.
   // Open top: the chunk ends before the flight does (the rows past the last tread are
   // outside the rolling grid) or the next tread would stand above the grid. A top that is
   // merely unseen is not open: a stack of boxes viewed from its low end looks like that.
   bool open = last.level + rise > z_top_ * 1000.0 - 0.5 * v_mm;
-  if (!open) {
-    int outside = 0, total = 0;
+  // Ends in view: floor (or something lower) seen right past the top tread.
+  bool ends = false;
+  {
+    int outside = 0, lower = 0, total = 0;
     for (int k = k1 + 1; k <= k1 + 2; ++k) {
       const int r = row_of(k);
       for (int l = l0; l <= l1; ++l) {
         ++total;
-        if (r < 0 || r >= m_ || (r_in_[cell(r, l)] & kInside) == 0) ++outside;
+        if (r < 0 || r >= m_ || (r_in_[cell(r, l)] & kInside) == 0) {
+          ++outside;
+          continue;
+        }
+        const std::size_t i = cell(r, l);
+        const std::int16_t t = r_tread_[i];
+        if (r_floor_[i] > 0 || (t >= 0 && t < last.level - kLevelTolMm)) ++lower;
       }
     }
-    open = 2 * outside >= total;
+    open = open || 2 * outside >= total;
+    ends = !open && 10 * lower >= 3 * total;
   }
   const std::uint32_t need = open ? p_.stair_min_steps_open : p_.stair_min_steps;
   // Centre of the observed footprint, back in the world.
@@ -761,8 +768,9 @@ bool StructureDetector::analyse_flight(const Component& c, int axis, int dir, St
   const double ra = axis == 0 ? kc : lc, rb = axis == 0 ? lc : kc;
   to_world(ra, rb, out.x, out.y);
   if (steps < need) {
-    // A regular pattern that ends in view too soon: whatever it is, it is not a flight.
-    out.refuted = !open;
+    // A regular pattern seen to end too soon: whatever it is, it is not a flight (a top that
+    // is only unseen proves nothing).
+    out.refuted = ends;
     ++counters_.stair_few_steps;
     return false;
   }

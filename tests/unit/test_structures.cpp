@@ -266,6 +266,15 @@ TEST(Structures, FlightCutByTheGridEdgeNeedsFewerSteps) {
   inside.flight(3.5, 4.5, 5.0, 4, 0.17, 0.28);
   inside.det.detect();
   EXPECT_EQ(inside.det.stair_count(), 0U);
+  EXPECT_GE(inside.det.refuted_count(), 1U);
+  // Four steps whose top is merely unseen (nothing observed past it, inside the grid): not a
+  // flight yet, and no evidence against one either.
+  Scene unseen;
+  unseen.floor(0, 0, 8, 5.0);
+  unseen.flight(3.5, 4.5, 5.0, 4, 0.17, 0.28);
+  unseen.det.detect();
+  EXPECT_EQ(unseen.det.stair_count(), 0U);
+  EXPECT_EQ(unseen.det.refuted_count(), 0U);
 }
 
 TEST(Structures, MapMergesRepeatedViewsAndDropsRefutedFlights) {
