@@ -12,6 +12,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kHalfPi = 0.5 * kPi;
 constexpr int kMaxPlateaus = 64;
+// A group of treads whose heights rise at least this steeply (m per m) is also climbed along
+// its own slope when that is more than kAxisSnap from the walls' directions.
+constexpr double kMinFlightSlope = 0.2;
+constexpr double kAxisSnap = 8.0 * 3.14159265358979323846 / 180.0;
 // Heights of one tread agree within this (voxel centroids of one surface, range noise).
 constexpr int kLevelTolMm = 35;
 // Consecutive rises agree with their mean within this.
@@ -85,7 +89,9 @@ bool StructureDetector::init(core::Arena& arena, const StructureParams& params, 
   m_ = static_cast<int>(std::ceil(std::max(nx, ny) * std::sqrt(2.0))) + 2;
   const std::size_t before = arena.bytes();
   const auto ncols = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-  const auto mm = static_cast<std::size_t>(m_) * static_cast<std::size_t>(m_);
+  // One more cell than the grid: the void cell that stands for everything outside it.
+  const auto mm = static_cast<std::size_t>(m_) * static_cast<std::size_t>(m_) + 1;
+  const std::size_t line = 2 * static_cast<std::size_t>(m_) + 4;  // a profile, any direction
   const std::size_t pre = (static_cast<std::size_t>(m_) + 1) * static_cast<std::size_t>(m_);
   radon_nbins_ = 2 * m_ + 4;
   cols_ = arena.allocate<ColumnStats>(ncols);
@@ -107,9 +113,9 @@ bool StructureDetector::init(core::Arena& arena, const StructureParams& params, 
   line_wall_ = arena.allocate<std::uint8_t>(static_cast<std::size_t>(m_));
   label_ = arena.allocate<std::int32_t>(mm);
   queue_ = arena.allocate<std::int32_t>(mm);
-  row_vals_ = arena.allocate<std::int16_t>(static_cast<std::size_t>(m_));
-  profile_ = arena.allocate<std::int16_t>(static_cast<std::size_t>(m_));
-  profile_v_ = arena.allocate<float>(static_cast<std::size_t>(m_));
+  row_vals_ = arena.allocate<std::int16_t>(line);
+  profile_ = arena.allocate<std::int16_t>(line);
+  profile_v_ = arena.allocate<float>(line);
   if (cols_ == nullptr || wall_x_ == nullptr || wall_y_ == nullptr || wall_w_ == nullptr ||
       radon_bins_ == nullptr || r_wall_ == nullptr || r_vert_ == nullptr || r_floor_ == nullptr ||
       r_tread_ == nullptr || r_in_ == nullptr || pre_line_ == nullptr || pre_clear_ == nullptr ||
@@ -125,6 +131,10 @@ bool StructureDetector::init(core::Arena& arena, const StructureParams& params, 
     widths_[n_widths_++] = w;
   }
   bytes_ = arena.bytes() - before;
+  const std::size_t v = mm - 1;
+  r_wall_[v] = r_vert_[v] = r_floor_[v] = 0;
+  r_tread_[v] = -1;
+  r_in_[v] = 0;
   clear_histograms();
   return n_widths_ > 0;
 }
@@ -460,7 +470,7 @@ void StructureDetector::find_doors() {
 
 void StructureDetector::find_stairs() {
   const int m = m_;
-  const auto mm = static_cast<std::size_t>(m) * static_cast<std::size_t>(m);
+  const auto mm = static_cast<std::size_t>(m) * static_cast<std::size_t>(m) + 1;  // + void
   std::fill(label_, label_ + mm, -1);
   const auto raised = static_cast<std::int16_t>(std::lround(p_.floor_max_z * 1000.0));
   const int min_cells = 2 * cells(p_.stair_min_width, voxel_);
@@ -495,17 +505,55 @@ void StructureDetector::find_stairs() {
       }
       if (tail < static_cast<std::size_t>(min_cells)) continue;
       ++counters_.stair_components;
+      // Directions to climb along: the four of the walls, and the group's own slope (a least
+      // squares plane through its tread heights) where that points elsewhere, for a flight
+      // that does not run along the walls.
+      double dirs[5] = {0.0, kHalfPi, kPi, 3.0 * kHalfPi, 0.0};
+      int n_dirs = 4;
+      {
+        double sa = 0, sb = 0, st = 0;
+        // Cell (a, b) of a queued index: its column and row in the rotated grid.
+        auto qa = [&](std::size_t q) { return static_cast<double>(queue_[q] % m); };
+        auto qb = [&](std::size_t q) {
+          const int row = queue_[q] / m;
+          return static_cast<double>(row);
+        };
+        for (std::size_t q = 0; q < tail; ++q) {
+          sa += qa(q);
+          sb += qb(q);
+          st += r_tread_[static_cast<std::size_t>(queue_[q])];
+        }
+        const double n = static_cast<double>(tail);
+        const double ma = sa / n, mb = sb / n, mt = st / n;
+        double saa = 0, sab = 0, sbb = 0, sat = 0, sbt = 0;
+        for (std::size_t q = 0; q < tail; ++q) {
+          const double da = qa(q) - ma, db = qb(q) - mb;
+          const double dt = r_tread_[static_cast<std::size_t>(queue_[q])] - mt;
+          saa += da * da;
+          sab += da * db;
+          sbb += db * db;
+          sat += da * dt;
+          sbt += db * dt;
+        }
+        const double det = saa * sbb - sab * sab;
+        if (det > 1e-9) {
+          const double ga = (sbb * sat - sab * sbt) / det, gb = (saa * sbt - sab * sat) / det;
+          const double slope = std::hypot(ga, gb) / (voxel_ * 1000.0);  // rise over run
+          const double phi = std::atan2(gb, ga);
+          double off = std::fmod(std::fabs(phi), kHalfPi);
+          off = std::min(off, kHalfPi - off);
+          if (slope >= kMinFlightSlope && off > kAxisSnap) dirs[n_dirs++] = phi;
+        }
+      }
       StairCandidate best{};
       bool found = false;
-      for (int axis = 0; axis < 2; ++axis) {
-        for (int dir = -1; dir <= 1; dir += 2) {
-          StairCandidate c{};
-          if (analyse_flight(comp, axis, dir, c) && (!found || c.score > best.score)) {
-            best = c;
-            found = true;
-          } else if (c.refuted && n_refuted_ < kMaxCandidates) {
-            refuted_[n_refuted_++] = c;
-          }
+      for (int k = 0; k < n_dirs; ++k) {
+        StairCandidate c{};
+        if (analyse_flight(comp, dirs[k], c) && (!found || c.score > best.score)) {
+          best = c;
+          found = true;
+        } else if (c.refuted && n_refuted_ < kMaxCandidates) {
+          refuted_[n_refuted_++] = c;
         }
       }
       if (!found) continue;
@@ -519,14 +567,26 @@ void StructureDetector::find_stairs() {
   }
 }
 
-bool StructureDetector::analyse_flight(const Component& c, int axis, int dir, StairCandidate& out) {
-  // Rows run along the flight axis; `lat` across it. cell(r, l) in rotated coordinates.
-  const int r_lo = axis == 0 ? c.amin : c.bmin, r_hi = axis == 0 ? c.amax : c.bmax;
-  const int l_lo = axis == 0 ? c.bmin : c.amin, l_hi = axis == 0 ? c.bmax : c.amax;
-  auto cell = [&](int r, int l) { return axis == 0 ? ridx(r, l) : ridx(l, r); };
-  const int nrows = r_hi - r_lo + 1;
+bool StructureDetector::analyse_flight(const Component& c, double phi, StairCandidate& out) {
+  // A frame whose rows climb along phi (in the rotated grid), centred on the group's box: row
+  // r, lateral l, in cells; cell(r, l) samples the rotated grid at the nearest cell (the void
+  // cell outside it). Along the grid's axes this is the grid itself.
+  auto snap = [](double v) { return std::fabs(v) < 1e-9 ? 0.0 : v; };
+  const double ca = snap(std::cos(phi)), sa = snap(std::sin(phi));
+  const double ac = 0.5 * (c.amin + c.amax), bc = 0.5 * (c.bmin + c.bmax);
+  const double ha = 0.5 * (c.amax - c.amin) + 1.0, hb = 0.5 * (c.bmax - c.bmin) + 1.0;
+  const int r_half = static_cast<int>(std::ceil(std::fabs(ca) * ha + std::fabs(sa) * hb));
+  const int l_half = static_cast<int>(std::ceil(std::fabs(sa) * ha + std::fabs(ca) * hb));
+  const int r_lo = -r_half, l_lo = -l_half, l_hi = l_half;
+  const std::size_t void_cell = ridx(0, m_);
+  auto cell = [&](int r, int l) {
+    const auto a = static_cast<int>(std::lround(ac + r * ca - l * sa));
+    const auto b = static_cast<int>(std::lround(bc + r * sa + l * ca));
+    return a < 0 || b < 0 || a >= m_ || b >= m_ ? void_cell : ridx(a, b);
+  };
+  const int nrows = 2 * r_half + 1;
   // k-th row in the ascending direction.
-  auto row_of = [&](int k) { return dir > 0 ? r_lo + k : r_hi - k; };
+  auto row_of = [&](int k) { return r_lo + k; };
   // Profile: the median tread height of the group's cells in each row.
   for (int k = 0; k < nrows; ++k) {
     const int r = row_of(k);
@@ -749,7 +809,7 @@ bool StructureDetector::analyse_flight(const Component& c, int axis, int dir, St
       const int r = row_of(k);
       for (int l = l0; l <= l1; ++l) {
         ++total;
-        if (r < 0 || r >= m_ || (r_in_[cell(r, l)] & kInside) == 0) {
+        if ((r_in_[cell(r, l)] & kInside) == 0) {
           ++outside;
           continue;
         }
@@ -763,10 +823,8 @@ bool StructureDetector::analyse_flight(const Component& c, int axis, int dir, St
   }
   const std::uint32_t need = open ? p_.stair_min_steps_open : p_.stair_min_steps;
   // Centre of the observed footprint, back in the world.
-  const double kc = 0.5 * (row_of(k0) + row_of(k1)) + 0.5;
-  const double lc = 0.5 * (l0 + l1) + 0.5;
-  const double ra = axis == 0 ? kc : lc, rb = axis == 0 ? lc : kc;
-  to_world(ra, rb, out.x, out.y);
+  const double kc = 0.5 * (row_of(k0) + row_of(k1)), lc = 0.5 * (l0 + l1);
+  to_world(ac + kc * ca - lc * sa + 0.5, bc + kc * sa + lc * ca + 0.5, out.x, out.y);
   if (steps < need) {
     // A regular pattern seen to end too soon: whatever it is, it is not a flight (a top that
     // is only unseen proves nothing).
@@ -775,7 +833,7 @@ bool StructureDetector::analyse_flight(const Component& c, int axis, int dir, St
     return false;
   }
   if (score < p_.stair_threshold) return false;
-  out.yaw = wrap_pi(theta_ + (axis == 0 ? 0.0 : kHalfPi) + (dir > 0 ? 0.0 : kPi));
+  out.yaw = wrap_pi(theta_ + phi);
   out.steps = steps;
   out.rise = rise / 1000.0;
   out.run = run;

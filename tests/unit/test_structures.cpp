@@ -228,6 +228,32 @@ TEST(Structures, StaircaseIsFoundWithItsRiseRunAndDirection) {
   EXPECT_EQ(s.det.door_count(), 0U);
 }
 
+TEST(Structures, FlightAcrossTheWallsIsClimbedAlongItsOwnSlope) {
+  // Walls along the axes; a flight of 6 rising at 35 degrees to them.
+  Scene s;
+  s.floor(0, 0, 8, 8);
+  s.wall(0.3, 0.3, 7.7, 0.3);
+  s.wall(0.3, 7.7, 7.7, 7.7);
+  s.wall(0.3, 0.3, 0.3, 7.7);
+  const double t = 35.0 * kPi / 180.0, c = std::cos(t), sn = std::sin(t);
+  for (double u = 0; u < 6 * 0.28; u += 0.02) {
+    for (double v = -0.6; v <= 0.6; v += 0.02) {
+      ColumnStats* col = s.at(2.5 + u * c - v * sn, 3.0 + u * sn + v * c);
+      col->tread_mm = static_cast<std::int16_t>(std::lround((std::floor(u / 0.28) + 1) * 170));
+      col->floor = 0;
+      col->horizontal = 1;
+    }
+  }
+  s.det.detect();
+  EXPECT_LT(axis_err_deg(s.det.wall_angle(), 0.0, 0.5 * kPi), 1.0);
+  ASSERT_EQ(s.det.stair_count(), 1U);
+  const StairCandidate& f = s.det.stairs()[0];
+  EXPECT_LT(axis_err_deg(f.yaw, t, 2 * kPi), 5.0);
+  EXPECT_EQ(f.steps, 6U);
+  EXPECT_NEAR(f.rise, 0.17, 0.01);
+  EXPECT_NEAR(f.run, 0.28, 0.05);
+}
+
 TEST(Structures, BoxStacksAreNotStairs) {
   // The streaming-lidar paper's false positive: three tiers 0.2 m apart, floor behind them.
   Scene three;

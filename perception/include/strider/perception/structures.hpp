@@ -143,7 +143,8 @@ class StructureDetector {
   void rotate();
   void find_doors();
   void find_stairs();
-  bool analyse_flight(const Component& c, int axis, int dir, StairCandidate& out);
+  // Climbs the group along direction phi (rad, rotated grid frame).
+  bool analyse_flight(const Component& c, double phi, StairCandidate& out);
   void to_world(double a, double b, double& x, double& y) const;
   double radon_score(double theta) const;
   [[nodiscard]] std::size_t ridx(int a, int b) const {
