@@ -12,7 +12,7 @@
 //     checked for a regular rise and run over the flight's width;
 //  5. geometric-mean fusion, a threshold, non-maximum suppression and the way back to the world
 //     frame.
-// StructureMap keeps the world-frame list; label_structures() writes the labels into the point
+// StructureMap keeps the world-frame list; StructureLabeler writes the labels into the point
 // ring. Everything is sized at init.
 #include <cstddef>
 #include <cstdint>
@@ -139,7 +139,6 @@ class StructureDetector {
 
  private:
   struct Component;
-  struct Profile;
   void rotate();
   void find_doors();
   void find_stairs();
