@@ -20,9 +20,6 @@ constexpr double kAxisSnap = 8.0 * 3.14159265358979323846 / 180.0;
 constexpr int kLevelTolMm = 35;
 // Consecutive rises agree with their mean within this.
 constexpr int kRiseTolMm = 30;
-// In-place flags of the rotated grid.
-constexpr std::uint8_t kInside = 1;  // the cell's source column is inside the rolling grid
-constexpr std::uint8_t kKnown = 2;   // and holds a voxel
 
 int cells(double metres, double voxel) {
   return std::max(1, static_cast<int>(std::lround(metres / voxel)));
@@ -157,13 +154,11 @@ void StructureDetector::build_histograms(const RollingGrid& g) {
       for (int lz = 0; lz < nz; ++lz) {
         const RollingGrid::Node* n = g.node_at(lx, ly, lz);
         if (n == nullptr) continue;
-        c.known = 1;
         const VoxelClass cls = classify_voxel(*n);
         if (cls == VoxelClass::kVertical) {
           if (c.vertical < 255) ++c.vertical;
           c.vertical_top = static_cast<std::uint8_t>(std::min(lz + 1, 255));
         } else if (cls == VoxelClass::kHorizontal) {
-          if (c.horizontal < 255) ++c.horizontal;
           const double z = g.z_min() + (lz + 0.5) * v +
                            static_cast<double>(n->m.s1[2]) * unit / static_cast<double>(n->m.count);
           if (z < p_.floor_max_z) {
@@ -271,7 +266,7 @@ void StructureDetector::rotate() {
       r_wall_[i] = col.vertical_top >= tall ? r_vert_[i] : 0.0F;
       r_floor_[i] = col.floor != 0 ? 1.0F : 0.0F;
       r_tread_[i] = col.tread_mm;
-      r_in_[i] = static_cast<std::uint8_t>(kInside | (col.known != 0 ? kKnown : 0));
+      r_in_[i] = 1;
     }
   }
 }
@@ -510,41 +505,8 @@ void StructureDetector::find_stairs() {
       // that does not run along the walls.
       double dirs[5] = {0.0, kHalfPi, kPi, 3.0 * kHalfPi, 0.0};
       int n_dirs = 4;
-      {
-        double sa = 0, sb = 0, st = 0;
-        // Cell (a, b) of a queued index: its column and row in the rotated grid.
-        auto qa = [&](std::size_t q) { return static_cast<double>(queue_[q] % m); };
-        auto qb = [&](std::size_t q) {
-          const int row = queue_[q] / m;
-          return static_cast<double>(row);
-        };
-        for (std::size_t q = 0; q < tail; ++q) {
-          sa += qa(q);
-          sb += qb(q);
-          st += r_tread_[static_cast<std::size_t>(queue_[q])];
-        }
-        const double n = static_cast<double>(tail);
-        const double ma = sa / n, mb = sb / n, mt = st / n;
-        double saa = 0, sab = 0, sbb = 0, sat = 0, sbt = 0;
-        for (std::size_t q = 0; q < tail; ++q) {
-          const double da = qa(q) - ma, db = qb(q) - mb;
-          const double dt = r_tread_[static_cast<std::size_t>(queue_[q])] - mt;
-          saa += da * da;
-          sab += da * db;
-          sbb += db * db;
-          sat += da * dt;
-          sbt += db * dt;
-        }
-        const double det = saa * sbb - sab * sab;
-        if (det > 1e-9) {
-          const double ga = (sbb * sat - sab * sbt) / det, gb = (saa * sbt - sab * sat) / det;
-          const double slope = std::hypot(ga, gb) / (voxel_ * 1000.0);  // rise over run
-          const double phi = std::atan2(gb, ga);
-          double off = std::fmod(std::fabs(phi), kHalfPi);
-          off = std::min(off, kHalfPi - off);
-          if (slope >= kMinFlightSlope && off > kAxisSnap) dirs[n_dirs++] = phi;
-        }
-      }
+      double phi = 0;
+      if (own_slope(tail, phi)) dirs[n_dirs++] = phi;
       StairCandidate best{};
       bool found = false;
       for (int k = 0; k < n_dirs; ++k) {
@@ -565,6 +527,42 @@ void StructureDetector::find_stairs() {
       ++counters_.stair_candidates;
     }
   }
+}
+
+bool StructureDetector::own_slope(std::size_t cells_in_queue, double& phi) const {
+  // Least-squares plane through the tread heights of the group's cells (queue_[0, n)).
+  const int m = m_;
+  auto qa = [&](std::size_t q) { return static_cast<double>(queue_[q] % m); };
+  auto qb = [&](std::size_t q) {
+    const int row = queue_[q] / m;
+    return static_cast<double>(row);
+  };
+  auto qt = [&](std::size_t q) { return r_tread_[static_cast<std::size_t>(queue_[q])]; };
+  double sa = 0, sb = 0, st = 0;
+  for (std::size_t q = 0; q < cells_in_queue; ++q) {
+    sa += qa(q);
+    sb += qb(q);
+    st += qt(q);
+  }
+  const double n = static_cast<double>(cells_in_queue);
+  const double ma = sa / n, mb = sb / n, mt = st / n;
+  double saa = 0, sab = 0, sbb = 0, sat = 0, sbt = 0;
+  for (std::size_t q = 0; q < cells_in_queue; ++q) {
+    const double da = qa(q) - ma, db = qb(q) - mb, dt = qt(q) - mt;
+    saa += da * da;
+    sab += da * db;
+    sbb += db * db;
+    sat += da * dt;
+    sbt += db * dt;
+  }
+  const double det = saa * sbb - sab * sab;
+  if (det <= 1e-9) return false;
+  const double ga = (sbb * sat - sab * sbt) / det, gb = (saa * sbt - sab * sat) / det;
+  const double slope = std::hypot(ga, gb) / (voxel_ * 1000.0);  // rise over run
+  phi = std::atan2(gb, ga);
+  double off = std::fmod(std::fabs(phi), kHalfPi);
+  off = std::min(off, kHalfPi - off);
+  return slope >= kMinFlightSlope && off > kAxisSnap;
 }
 
 bool StructureDetector::analyse_flight(const Component& c, double phi, StairCandidate& out) {
@@ -809,7 +807,7 @@ bool StructureDetector::analyse_flight(const Component& c, double phi, StairCand
       const int r = row_of(k);
       for (int l = l0; l <= l1; ++l) {
         ++total;
-        if ((r_in_[cell(r, l)] & kInside) == 0) {
+        if (r_in_[cell(r, l)] == 0) {
           ++outside;
           continue;
         }
@@ -851,8 +849,9 @@ namespace {
 // A structure's points are labelled again only when its estimate moved this much (m): the
 // labelling walks every stored point of the region.
 constexpr double kRelabelMove = 0.1;
-// A point in a flight's footprint grown by half a metre.
-bool in_footprint(const Stairs& f, double x, double y) {
+// A point in a flight's footprint (a known flight or a candidate) grown by half a metre.
+template <class Flight>
+bool in_footprint(const Flight& f, double x, double y) {
   const double cs = std::cos(f.yaw), sn = std::sin(f.yaw);
   const double u = cs * (x - f.x) + sn * (y - f.y), v = -sn * (x - f.x) + cs * (y - f.y);
   return std::fabs(u) <= 0.5 * f.length + 0.5 && std::fabs(v) <= 0.5 * f.width + 0.5;
@@ -926,8 +925,7 @@ std::size_t StructureMap::update(const StructureDetector& d, core::TimeNs now) {
     for (std::size_t j = 0; j < n_stairs_ && hit == n_stairs_; ++j) {
       const Stairs& s = stairs_[j];
       // Same flight: either centre inside the other's footprint grown by half a metre.
-      Stairs as{c.x, c.y, c.yaw, c.steps, c.rise, c.run, c.width, c.length, c.score};
-      if ((in_footprint(s, c.x, c.y) || in_footprint(as, s.x, s.y)) &&
+      if ((in_footprint(s, c.x, c.y) || in_footprint(c, s.x, s.y)) &&
           std::fabs(wrap_pi(s.yaw - c.yaw)) < 30.0 * kPi / 180.0) {
         hit = j;
       }

@@ -45,8 +45,6 @@ struct Scene {
       for (double x = x0 + 0.05; x < x1; x += kVoxel) {
         if (ColumnStats* c = at(x, y)) {
           c->floor = 1;
-          c->known = 1;
-          c->horizontal = std::max<std::uint8_t>(c->horizontal, 1);
         }
       }
     }
@@ -58,7 +56,6 @@ struct Scene {
       if (ColumnStats* c = at(ax + (bx - ax) * s / len, ay + (by - ay) * s / len)) {
         c->vertical = static_cast<std::uint8_t>(layers);
         c->vertical_top = static_cast<std::uint8_t>(top);
-        c->known = 1;
       }
     }
   }
@@ -68,8 +65,6 @@ struct Scene {
         if (ColumnStats* c = at(x, y)) {
           c->tread_mm = static_cast<std::int16_t>(std::lround(z * 1000));
           c->floor = 0;
-          c->known = 1;
-          c->horizontal = 1;
         }
       }
     }
@@ -241,7 +236,6 @@ TEST(Structures, FlightAcrossTheWallsIsClimbedAlongItsOwnSlope) {
       ColumnStats* col = s.at(2.5 + u * c - v * sn, 3.0 + u * sn + v * c);
       col->tread_mm = static_cast<std::int16_t>(std::lround((std::floor(u / 0.28) + 1) * 170));
       col->floor = 0;
-      col->horizontal = 1;
     }
   }
   s.det.detect();

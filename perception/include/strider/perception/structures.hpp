@@ -3,7 +3,7 @@
 //  1. each voxel is classed from its plane fits (computed by the grid only for voxels whose
 //     neighbourhood changed);
 //  2. the classes are projected onto the chunk's N_x x N_y ground grid: the vertical histogram
-//     (vertical voxels per column), the horizontal histogram, the floor and the tread height;
+//     (vertical voxels per column) and the horizontal one as the floor and the tread height;
 //  3. a Radon transform of the vertical histogram gives the dominant wall direction, and both
 //     histograms are resampled so that walls run along the rows or the columns;
 //  4. matched filters built at init: doors as the negative of a top-hat on the vertical
@@ -67,11 +67,10 @@ struct StructureParams {
 
 struct ColumnStats {
   std::uint8_t vertical = 0;      // vertical voxels above the cell
-  std::uint8_t horizontal = 0;    // horizontal voxels above the cell
-  std::uint8_t floor = 0;         // 1: a horizontal voxel at floor level
-  std::uint8_t known = 0;         // 1: any voxel above the cell
   std::uint8_t vertical_top = 0;  // layers up to the highest vertical voxel (0: none)
-  std::int16_t tread_mm = -1;     // height of the highest horizontal voxel above the floor; -1 none
+  // The horizontal voxels, in the two forms the filters read:
+  std::uint8_t floor = 0;      // 1: a horizontal voxel at floor level
+  std::int16_t tread_mm = -1;  // height of the highest horizontal voxel above the floor; -1 none
 };
 
 struct DoorCandidate {
@@ -142,6 +141,8 @@ class StructureDetector {
   void rotate();
   void find_doors();
   void find_stairs();
+  // The direction the group in queue_[0, n) rises along, when steep enough and off the walls.
+  bool own_slope(std::size_t n, double& phi) const;
   // Climbs the group along direction phi (rad, rotated grid frame).
   bool analyse_flight(const Component& c, double phi, StairCandidate& out);
   void to_world(double a, double b, double& x, double& y) const;
@@ -162,8 +163,8 @@ class StructureDetector {
   std::size_t n_wall_ = 0;
   float* radon_bins_ = nullptr;
   int radon_nbins_ = 0;
-  // Rotated grid (M x M): wall strength (tall walls only), any vertical surface, floor, tread
-  // height, inside-the-source flags.
+  // Rotated grid (M x M and the void cell): wall strength (tall walls only), any vertical
+  // surface, floor, tread height, 1 where the source column is inside the rolling grid.
   float* r_wall_ = nullptr;
   float* r_vert_ = nullptr;
   float* r_floor_ = nullptr;
