@@ -5,5 +5,6 @@ target_include_directories(strider_hal INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRE
 target_link_libraries(strider_hal INTERFACE strider::core)
 
 add_subdirectory(canopen)
+add_subdirectory(odrive)
 add_subdirectory(sim)
 add_subdirectory(linux)

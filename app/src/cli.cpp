@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "drive_test.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
@@ -25,9 +26,11 @@ constexpr const char* kUsage =
     "usage: strider <command> [options]\n"
     "\n"
     "commands:\n"
-    "  run       run a mission (simulated HAL: lockstep on the simulated clock)\n"
-    "  eval      score a run's detections against a world's ground truth\n"
-    "  version   print the version and build\n"
+    "  run         run a mission (simulated HAL: lockstep on the simulated clock)\n"
+    "  eval        score a run's detections against a world's ground truth\n"
+    "  drive-test  the drive stack alone on real SocketCAN / GPIO, wheels off the ground\n"
+    "  sim-drives  simulated motor controllers on a real CAN interface (a drive-test peer)\n"
+    "  version     print the version and build\n"
     "\n"
     "`strider <command> --help` describes each command.\n";
 
@@ -278,6 +281,8 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   if (cmd == "run") return cmd_run(argc - 2, argv + 2, out, err, signals);
   if (cmd == "version" || cmd == "--version") return cmd_version(argc - 2, argv + 2, out, err);
   if (cmd == "eval") return cmd_eval(argc - 2, argv + 2, out, err);
+  if (cmd == "drive-test") return cmd_drive_test(argc - 2, argv + 2, out, err, signals);
+  if (cmd == "sim-drives") return cmd_sim_drives(argc - 2, argv + 2, out, err, signals);
   std::fprintf(err, "strider: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

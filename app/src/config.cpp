@@ -244,12 +244,20 @@ ScannerConfig read_scanner(Reader r) {
   return s;
 }
 
-GpioLineConfig read_gpio(Reader r) {
+GpioLineConfig read_gpio(Reader r, bool input) {
   GpioLineConfig g;
-  g.backend = read_backend(r);
+  g.backend = r.choice("backend", {"sim", "gpiod"});
   g.chip = r.string("chip");
-  g.line = static_cast<std::uint32_t>(r.integer("line", 0, 1023));
+  if (r.has("line_name")) {
+    g.line_name = r.string("line_name");
+    if (r.has("line")) r.fail("line", "expected either line or line_name, not both");
+    r.mark("line");
+  } else {
+    r.mark("line_name");
+    g.line = static_cast<std::uint32_t>(r.integer("line", 0, 1023));
+  }
   g.active_low = r.boolean("active_low");
+  if (input) g.debounce_s = r.number("debounce", 0.0, 0.5);
   r.finish();
   return g;
 }
@@ -279,6 +287,8 @@ RobotConfig read_robot(const std::string& file) {
     l.max_angular = b.number("max_yaw_rate", 0.01, 10.0);
     l.max_linear_accel = b.number("max_accel", 0.01, 20.0);
     l.max_angular_accel = b.number("max_yaw_accel", 0.01, 50.0);
+    l.max_linear_jerk = b.number("max_jerk", 0.05, 500.0);
+    l.max_angular_jerk = b.number("max_yaw_jerk", 0.05, 2000.0);
     l.command_timeout = core::from_seconds(b.number("command_timeout", 0.02, 5.0));
     b.finish();
   }
@@ -338,7 +348,7 @@ RobotConfig read_robot(const std::string& file) {
 
   {
     Reader c = r.child("can");
-    rc.can.backend = read_backend(c);
+    rc.can.backend = c.choice("backend", {"sim", "socketcan"});
     rc.can.interface_name = c.string("interface");
     rc.can.rx_queue = static_cast<std::uint32_t>(c.integer("rx_queue", 16, 65536));
     c.finish();
@@ -347,7 +357,8 @@ RobotConfig read_robot(const std::string& file) {
   {
     Reader d = r.child("drives");
     DrivesConfig& dc = rc.drives;
-    dc.protocol = d.choice("protocol", {"cia402"});
+    dc.protocol = d.choice("protocol", {"cia402", "odrive"});
+    const bool odrive = dc.protocol == "odrive";
     dc.mode =
         d.choice("mode", {"profile_velocity", "cyclic_velocity"}) == std::string("profile_velocity")
             ? std::int8_t{3}
@@ -359,8 +370,10 @@ RobotConfig read_robot(const std::string& file) {
       for (std::size_t i = 0; i < ids.size(); ++i) {
         int v = 0;
         const std::string key = std::string(side) + "[" + std::to_string(i) + "]";
-        if (!ids[i].IsScalar() || !YAML::convert<int>::decode(ids[i], v) || v < 1 || v > 127) {
-          d.fail(key, "expected a CANopen node id in [1, 127], got " + describe(ids[i]));
+        if (!ids[i].IsScalar() || !YAML::convert<int>::decode(ids[i], v) || v < (odrive ? 0 : 1) ||
+            v > (odrive ? 63 : 127)) {
+          d.fail(key, odrive ? "expected an ODrive axis node id in [0, 63], got " + describe(ids[i])
+                             : "expected a CANopen node id in [1, 127], got " + describe(ids[i]));
         }
         if (std::find(all.begin(), all.end(), v) != all.end()) {
           d.fail(key, "node id " + std::to_string(v) + " used twice");
@@ -384,6 +397,8 @@ RobotConfig read_robot(const std::string& file) {
              "expected more than heartbeat_period (" + fmt_num(dc.heartbeat_period_s) + " s)");
     }
     dc.transition_timeout_s = d.number("transition_timeout", 0.01, 10.0);
+    dc.sync = d.boolean("sync");
+    dc.quick_stop_decel = d.number("quick_stop_decel", 0.1, 1000.0);
     d.finish();
   }
 
@@ -409,9 +424,16 @@ RobotConfig read_robot(const std::string& file) {
 
   {
     Reader g = r.child("gpio");
-    rc.estop = read_gpio(g.child("estop"));
-    rc.motor_enable = read_gpio(g.child("motor_enable"));
+    rc.estop = read_gpio(g.child("estop"), true);
+    rc.motor_enable = read_gpio(g.child("motor_enable"), false);
     g.finish();
+  }
+  {
+    Reader sf = r.child("safety");
+    rc.safety.control_slip_limit =
+        static_cast<std::uint32_t>(sf.integer("control_slip_limit", 0, 50));
+    rc.safety.quick_stop_time = sf.number("quick_stop_time", 0.05, 10.0);
+    sf.finish();
   }
   r.finish();
   return rc;
@@ -752,9 +774,9 @@ WorldConfig read_world(const std::string& file) {
 
 FaultConfig read_fault(Reader& r, const RobotConfig& robot) {
   FaultConfig f;
-  const std::string kind =
-      r.choice("kind", {"sensor_dropout", "nan_ranges", "pose_jump", "can_bus_off",
-                        "heartbeat_loss", "estop_press", "estop_release"});
+  const std::string kind = r.choice(
+      "kind", {"sensor_dropout", "nan_ranges", "pose_jump", "can_bus_off", "heartbeat_loss",
+               "estop_press", "estop_release", "command_silence", "reenable"});
   f.at = r.number("at", 0.0, 1e6);
   auto sensor = [&](bool ranges_only) {
     std::vector<const char*> names;
@@ -795,6 +817,11 @@ FaultConfig read_fault(Reader& r, const RobotConfig& robot) {
     }
     f.node = static_cast<std::uint8_t>(node);
     f.duration = r.number("duration", 0.001, 1e5);
+  } else if (kind == "command_silence") {
+    f.kind = FaultKind::kCommandSilence;
+    f.duration = r.number("duration", 0.001, 1e5);
+  } else if (kind == "reenable") {
+    f.kind = FaultKind::kReenable;
   } else {
     f.kind = kind == "estop_press" ? FaultKind::kEstopPress : FaultKind::kEstopRelease;
   }
@@ -819,8 +846,16 @@ const char* fault_name(FaultKind k) {
       return "estop_press";
     case FaultKind::kEstopRelease:
       return "estop_release";
+    case FaultKind::kCommandSilence:
+      return "command_silence";
+    case FaultKind::kReenable:
+      return "reenable";
   }
   return "?";
+}
+
+RobotConfig load_robot(const std::string& path) {
+  return read_robot(path);
 }
 
 WorldConfig load_world(const std::string& path) {

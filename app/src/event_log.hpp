@@ -23,9 +23,14 @@ enum class EventKind : std::uint8_t {
   kDriveOperational,  // value: node id
   kEstopPressed,
   kEstopReleased,
-  kSafeStop,  // subject: reason
-  kResume,
-  kRobotAtRest,  // the true speed fell below 2 cm/s (simulation ground truth)
+  kDriveFault,     // value: node id
+  kSafeStop,       // subject: cause; latched quick stop
+  kSoftStop,       // subject: cause (command timeout, the stale sensor); decelerating
+  kResume,         // the soft stop's cause cleared
+  kDrivesReady,    // every drive came up (motion still needs an enable)
+  kMotionEnabled,  // an explicit enable was accepted
+  kEnableRefused,  // subject: the cause still present
+  kRobotAtRest,    // the true speed fell below 2 cm/s (simulation ground truth)
   kRouteDone,
 };
 

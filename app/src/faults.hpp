@@ -2,6 +2,7 @@
 // The mission's fault schedule, applied to the simulated devices from the plant's step (on
 // simulated time in lockstep, on mission time in real-time mode). Each record keeps when the
 // fault actually began and ended for the report. Allocated at init; the step only reads it.
+#include <atomic>
 #include <vector>
 
 #include "strider/app/config.hpp"
@@ -26,6 +27,9 @@ class FaultInjector {
     hal::sim::SimCanNetwork* can = nullptr;
     hal::sim::SimPlant* plant = nullptr;
     hal::sim::SimGpioInput* estop = nullptr;
+    std::atomic<bool>* command_silence = nullptr;  // the navigator holds its commands back
+    void (*reenable)(void*) = nullptr;             // the operator's explicit enable
+    void* reenable_context = nullptr;
   };
 
   void init(std::vector<FaultRecord> records, const Targets& t, core::TimeNs t0) {
@@ -74,6 +78,12 @@ class FaultInjector {
         break;
       case FaultKind::kEstopRelease:
         targets_.estop->set(false);
+        break;
+      case FaultKind::kCommandSilence:
+        targets_.command_silence->store(on, std::memory_order_relaxed);
+        break;
+      case FaultKind::kReenable:
+        if (on) targets_.reenable(targets_.reenable_context);
         break;
     }
   }

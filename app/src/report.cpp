@@ -4,6 +4,7 @@
 #include <cstring>
 #include <string>
 
+#include "drive_report.hpp"
 #include "json_writer.hpp"
 #include "runtime_parts.hpp"
 #include "strider/core/log.hpp"
@@ -57,10 +58,20 @@ const char* event_name(EventKind k) {
       return "estop_pressed";
     case EventKind::kEstopReleased:
       return "estop_released";
+    case EventKind::kDriveFault:
+      return "drive_fault";
     case EventKind::kSafeStop:
       return "safe_stop";
+    case EventKind::kSoftStop:
+      return "soft_stop";
     case EventKind::kResume:
       return "resume";
+    case EventKind::kDrivesReady:
+      return "drives_ready";
+    case EventKind::kMotionEnabled:
+      return "motion_enabled";
+    case EventKind::kEnableRefused:
+      return "enable_refused";
     case EventKind::kRobotAtRest:
       return "robot_at_rest";
     case EventKind::kRouteDone:
@@ -138,32 +149,108 @@ void write_faults(JsonWriter& j, const Parts& p) {
         break;
       case FaultKind::kEstopRelease:
         detected = first_event(log, EventKind::kEstopReleased, began);
-        what = "e-stop read released; drives re-enabled";
+        what = "e-stop read released; motion stays stopped until an explicit enable";
         break;
+      case FaultKind::kCommandSilence:
+        detected = first_event(log, EventKind::kSoftStop, began, [](const EventRecord& e) {
+          return std::string_view(e.subject) ==
+                 nav::stop_cause_name(nav::StopCause::kCommandTimeout);
+        });
+        what = "no fresh velocity command: command timeout, decelerated to a stop";
+        break;
+      case FaultKind::kReenable: {
+        const EventRecord* ok = first_event(log, EventKind::kMotionEnabled, began);
+        const EventRecord* no = first_event(log, EventKind::kEnableRefused, began);
+        const bool accepted = ok != nullptr && ok->at <= began + core::from_ms(100);
+        detected =
+            accepted ? ok : (no != nullptr && no->at <= began + core::from_ms(100) ? no : nullptr);
+        what = accepted ? std::string("enable accepted: motion resumed")
+                        : "enable refused: " + std::string(no != nullptr ? no->subject : "?") +
+                              " still present";
+        break;
+      }
     }
     j.field("detected", detected != nullptr);
     if (detected != nullptr) j.field("detected_s", seconds(p, detected->at));
-    bool stopped = false;
-    if (f.kind != FaultKind::kPoseJump && f.kind != FaultKind::kEstopRelease) {
-      const EventRecord* stop = first_event(log, EventKind::kSafeStop, began);
-      if (stop != nullptr && stop->at <= ended + core::from_seconds(2.0)) {
-        stopped = true;
-        j.field("safe_stop_s", seconds(p, stop->at));
-        j.field("safe_stop_reason", stop->subject);
-        const EventRecord* rest = first_event(log, EventKind::kRobotAtRest, stop->at);
-        if (rest != nullptr) j.field("at_rest_s", seconds(p, rest->at));
-        what += "; safe stop";
+    // The stop it caused: a latched safe stop (quick stop, resumed by an explicit enable) or a
+    // soft stop (deceleration, resumed when the cause cleared).
+    bool latched = false;
+    const EventRecord* stop = nullptr;
+    if (f.kind != FaultKind::kPoseJump && f.kind != FaultKind::kEstopRelease &&
+        f.kind != FaultKind::kReenable) {
+      const EventRecord* hard = first_event(log, EventKind::kSafeStop, began);
+      const EventRecord* soft = first_event(log, EventKind::kSoftStop, began);
+      const core::TimeNs limit = ended + core::from_seconds(2.0);
+      if (hard != nullptr && hard->at <= limit && (soft == nullptr || hard->at <= soft->at)) {
+        stop = hard;
+        latched = true;
+      } else if (soft != nullptr && soft->at <= limit) {
+        stop = soft;
       }
     }
-    // Resumed: the drive's first resume after the fault ended, for faults that stopped it.
-    if (stopped || f.kind == FaultKind::kEstopRelease) {
-      const EventRecord* resume = first_event(log, EventKind::kResume, ended);
+    if (stop != nullptr) {
+      j.field(latched ? "safe_stop_s" : "soft_stop_s", seconds(p, stop->at));
+      j.field("stop_cause", stop->subject);
+      const EventRecord* rest = first_event(log, EventKind::kRobotAtRest, stop->at);
+      if (rest != nullptr) j.field("at_rest_s", seconds(p, rest->at));
+      what += latched ? "; safe stop (quick stop on every drive)" : "; soft stop (decelerated)";
+      const EventRecord* resume =
+          first_event(log, latched ? EventKind::kMotionEnabled : EventKind::kResume, ended);
       if (resume != nullptr) j.field("resumed_s", seconds(p, resume->at));
     }
     j.field("reaction", detected != nullptr ? what : "not detected");
     j.end_object();
   }
   j.end_array();
+}
+
+// The drive stack: the bus, the protocol's counters, every axis, the safety chain.
+void write_drive(JsonWriter& j, const Parts& p) {
+  const hal::WheelDrives& m = *p.can_task.drives;
+  j.begin_object("can");
+  j.field("protocol", m.protocol());
+  j.field("bus_off_events", p.can_task.bus_off_events);
+  j.field("rx_overruns", p.can->counters().rx_overruns);
+  j.field("tx_dropped", p.can->counters().tx_dropped);
+  j.field("frames_on_bus", p.can_net->frames_delivered());
+  write_protocol_counters(j, p.masters, m);
+  j.begin_array("drives");
+  for (std::size_t i = 0; i < m.drive_count(); ++i) {
+    const hal::AxisStatus a = m.axis(i);
+    j.begin_object();
+    j.field("node", static_cast<unsigned>(m.node_id(i)));
+    j.field("side", p.drive_task->left[i] ? "left" : "right");
+    j.field("phase", hal::axis_phase_name(a.phase));
+    if (&m == &p.masters.cia402) {
+      j.field("power_state", hal::canopen::power_state_name(p.masters.cia402.status(i).power));
+    }
+    j.field("wheel_turns", a.position / (2.0 * M_PI));
+    j.field("fault_code", static_cast<std::uint64_t>(a.fault_code));
+    j.end_object();
+  }
+  j.end_array();
+  j.end_object();
+
+  const DriveTask& d = *p.drive_task;
+  j.begin_object("safety");
+  j.field("state", nav::safety_state_name(d.chain.state()));
+  j.field("estop_pressed", p.estop_task.pressed.load());
+  j.field("estop_presses", p.estop_task.presses);
+  j.field("estop_read_failures", p.estop_task.read_failures);
+  j.begin_object("stops");
+  for (int c = 1; c < nav::kStopCauseCount; ++c) {
+    const auto cause = static_cast<nav::StopCause>(c);
+    j.field(nav::stop_cause_name(cause), d.chain.stops(cause));
+  }
+  j.end_object();
+  j.field("enables", d.chain.enables());
+  j.field("enables_refused", d.chain.enables_refused());
+  j.field("drive_stopped_cycles", d.stopped_cycles);
+  j.field("motor_enable", p.motor_enable.last_written());
+  j.field("pose_jumps", p.nav_task.pose_jumps);
+  j.field("odometry_updates", d.odometry.updates());
+  j.field("odometry_distance_m", d.odometry_distance);
+  j.end_object();
 }
 
 // The streaming architecture: what the ring holds and dropped, the grids' pools, the chunks.
@@ -435,49 +522,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.end_object();
   j.end_object();
 
-  const hal::canopen::Cia402Master& m = p.can_task.master;
-  const hal::canopen::MasterCounters& mc = m.counters();
-  j.begin_object("can");
-  j.field("frames_received", mc.frames_rx);
-  j.field("tx_failures", mc.tx_failures);
-  j.field("bus_off_events", p.can_task.bus_off_events);
-  j.field("rx_overruns", p.can->counters().rx_overruns);
-  j.field("frames_on_bus", p.can_net->frames_delivered());
-  j.begin_object("canopen");
-  j.field("sdo_timeouts", mc.sdo_timeouts);
-  j.field("sdo_aborts", mc.sdo_aborts);
-  j.field("sdo_mismatched", mc.sdo_mismatched);
-  j.field("emcy", mc.emcy);
-  j.field("heartbeat_losses", mc.heartbeat_losses);
-  j.field("boots", mc.boots);
-  j.field("transition_timeouts", mc.transition_timeouts);
-  j.field("fault_resets", mc.fault_resets);
-  j.field("malformed", mc.malformed);
-  j.end_object();
-  j.begin_array("drives");
-  for (std::size_t i = 0; i < m.drive_count(); ++i) {
-    const hal::canopen::DriveStatus& st = m.status(i);
-    j.begin_object();
-    j.field("node", static_cast<unsigned>(m.node_id(i)));
-    j.field("side", p.drive_task->left[i] ? "left" : "right");
-    j.field("phase", hal::canopen::phase_name(st.phase));
-    j.field("power_state", hal::canopen::power_state_name(st.power));
-    j.field("wheel_turns", st.position / (2.0 * M_PI));
-    j.field("last_emcy", static_cast<unsigned>(st.last_emcy));
-    j.end_object();
-  }
-  j.end_array();
-  j.end_object();
-
-  j.begin_object("safety");
-  j.field("estop_pressed", p.estop_task.pressed.load());
-  j.field("estop_presses", p.estop_task.presses);
-  j.field("estop_read_failures", p.estop_task.read_failures);
-  j.field("safe_stops", p.drive_task->safe_stops);
-  j.field("drive_stopped_cycles", p.drive_task->stopped_cycles);
-  j.field("motor_enable", p.motor_enable.last_written());
-  j.field("pose_jumps", p.nav_task.pose_jumps);
-  j.end_object();
+  write_drive(j, p);
 
   write_faults(j, p);
   write_events(j, p);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <optional>
 
+#include "drive_setup.hpp"
 #include "runtime_parts.hpp"
 #include "strider/core/log.hpp"
 
@@ -229,32 +230,33 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   p.estop_task.input = &*p.estop_line;
   p.estop_task.events = &p.events;
 
-  // CAN: the host endpoint and one simulated CiA 402 drive per wheel on the same bus.
+  // The simulated mission runs the drive stack against simulated controllers on a simulated
+  // bus; the Linux backends drive real hardware through `strider drive-test` instead.
+  if (rc.can.backend != "sim" || rc.estop.backend != "sim" || rc.motor_enable.backend != "sim") {
+    error.set(
+        "init: %s: a simulated mission needs can.backend and the gpio backends 'sim' "
+        "(use `strider drive-test` for SocketCAN / libgpiod)",
+        rc.file.c_str());
+    return false;
+  }
+  // CAN: the host endpoint and one simulated controller per wheel on the same bus.
   p.can_net.emplace(dev_clock);
   p.can = p.can_net->attach(p.hal_arena, rc.can.rx_queue);
   if (p.can == nullptr) {
     error.set("init: CAN endpoint");
     return false;
   }
-  const DrivesConfig& dc = rc.drives;
-  const double counts_per_rad = dc.counts_per_rad();
+  const DriveLayout layout = drive_layout(rc);
   hal::sim::PlantWheel wheels[hal::sim::SimPlant::kMaxWheels];
-  hal::canopen::DriveSpec specs[hal::canopen::Cia402Master::kMaxDrives];
-  bool left[hal::canopen::Cia402Master::kMaxDrives] = {};
-  std::size_t n_wheels = 0;
-  for (int side = 0; side < 2; ++side) {
-    for (std::uint8_t node : side == 0 ? dc.left : dc.right) {
-      const int dir = side == 1 && dc.invert_right ? -1 : 1;
-      hal::sim::PlantWheel& w = wheels[n_wheels];
-      w.drive.node_id = node;
-      w.drive.time_constant = rc.sim.drive_time_constant;
-      w.counts_per_rad = counts_per_rad;
-      w.direction = dir;
-      w.left = side == 0;
-      specs[n_wheels] = {node, counts_per_rad, dir};
-      left[n_wheels] = side == 0;
-      ++n_wheels;
-    }
+  const std::size_t n_wheels = layout.count;
+  for (std::size_t i = 0; i < n_wheels; ++i) {
+    hal::sim::PlantWheel& w = wheels[i];
+    w.drive.node_id = layout.axes[i].node_id;
+    w.drive.time_constant = rc.sim.drive_time_constant;
+    w.odrive = layout.odrive;
+    w.counts_per_rad = layout.native_per_rad;
+    w.direction = layout.axes[i].direction;
+    w.left = layout.left[i];
   }
   hal::sim::PlantConfig pc;
   pc.wheel_radius = rc.base.wheel_radius;
@@ -275,36 +277,26 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     error.set("init: simulated drives");
     return false;
   }
-  hal::canopen::MasterConfig mcfg;
-  mcfg.host_node_id = dc.host_node_id;
-  mcfg.host_heartbeat_period = core::from_seconds(dc.heartbeat_period_s);
-  mcfg.drive_heartbeat_ms = static_cast<std::uint16_t>(std::lround(dc.heartbeat_period_s * 1000.0));
-  mcfg.drive_heartbeat_timeout = core::from_seconds(dc.heartbeat_timeout_s);
-  mcfg.host_heartbeat_timeout_ms =
-      static_cast<std::uint16_t>(std::lround(dc.heartbeat_timeout_s * 1000.0));
-  mcfg.transition_timeout = core::from_seconds(dc.transition_timeout_s);
-  mcfg.mode = dc.mode;
-  // Ramp at 1.5 times the base's own acceleration limit so the limiter stays in charge.
-  mcfg.profile_accel = static_cast<std::uint32_t>(
-      std::lround(1.5 * rc.base.limits.max_linear_accel / rc.base.wheel_radius * counts_per_rad));
   p.can_task.bus = p.can;
   p.can_task.events = &p.events;
-  const core::Status ms = p.can_task.master.init(*p.can, {specs, n_wheels}, mcfg);
-  if (!ms.is_ok()) {
-    error.set("init: CANopen master: %s", ms.message());
-    return false;
-  }
+  p.can_task.drives = init_drive_master(p.masters, *p.can, rc, layout, error);
+  if (p.can_task.drives == nullptr) return false;
 
   p.drive_task.emplace(rc.base.limits);
   DriveTask& d = *p.drive_task;
   d.kinematics = {rc.base.wheel_radius, rc.base.track_width * rc.base.skid_multiplier,
                   1.2 * rc.base.limits.max_linear / rc.base.wheel_radius};
-  std::copy(left, left + n_wheels, d.left);
+  std::copy(layout.left, layout.left + n_wheels, d.left);
   d.can = &p.can_task;
   d.estop = &p.estop_task;
   d.health = &p.health_task;
   d.motor_enable = &p.motor_enable;
   d.events = &p.events;
+  d.slip_limit = rc.safety.control_slip_limit;
+  d.quick_stop_time = core::from_seconds(rc.safety.quick_stop_time);
+  d.control_slips = &p.scheduler.group_slips(kControl);
+  p.estop_task.drives = p.can_task.drives;
+  p.estop_task.clock = &dev_clock;
 
   nav::FollowerParams fp;
   fp.speed = config_.speed;
@@ -341,7 +333,11 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     if (f.kind == FaultKind::kHeartbeatLoss) r.drive = p.plant.drive_index(f.node);
     records.push_back(r);
   }
-  p.faults.init(std::move(records), {&*p.can_net, &p.plant, &*p.estop_line}, 0);
+  FaultInjector::Targets targets{&*p.can_net, &p.plant, &*p.estop_line};
+  targets.command_silence = &p.nav_task.silenced;
+  targets.reenable = [](void* ctx) { static_cast<DriveTask*>(ctx)->request_enable(); };
+  targets.reenable_context = &d;
+  p.faults.init(std::move(records), targets, 0);
   p.plant.set_step_hook(&StepHook::run, &p);
   if (!p.realtime) p.clock.set_stepper(&p.plant, core::from_ms(1));
 

@@ -4,6 +4,7 @@
 #include <optional>
 #include <thread>
 
+#include "drive_setup.hpp"
 #include "event_log.hpp"
 #include "faults.hpp"
 #include "strider/app/eval.hpp"
@@ -70,6 +71,7 @@ struct Runtime::Parts {
   ScanTask scan_task;
   LidarTask lidar_task;
   CameraTask camera_task;
+  DriveMasters masters;
   CanTask can_task;
   std::optional<DriveTask> drive_task;
   NavTask nav_task;

@@ -26,6 +26,24 @@ void ImuTask::run(core::TimeNs /*now*/) {
   }
 }
 
+void EstopTask::stop_now(core::TimeNs edge_stamp) {
+  pressed.store(true, std::memory_order_relaxed);
+  if (drives != nullptr) drives->emergency_stop();
+  const std::size_t i = press_count.fetch_add(1, std::memory_order_relaxed);
+  if (i < kMaxPresses) {
+    press_log[i].edge = edge_stamp;
+    press_log[i].sent = clock != nullptr ? clock->now() : edge_stamp;
+  }
+}
+
+void EstopTask::on_edge(void* self, const hal::GpioEdge& edge) {
+  if (edge.rising) static_cast<EstopTask*>(self)->stop_now(edge.stamp);
+}
+
+void EstopTask::attach_hook() {
+  hooked = input->set_edge_hook(&EstopTask::on_edge, this).is_ok();
+}
+
 void EstopTask::run(core::TimeNs now) {
   bool active = true;
   const core::Status s = input->read_level(active);
@@ -33,19 +51,32 @@ void EstopTask::run(core::TimeNs now) {
     ++read_failures;
     active = true;
   }
-  const bool was = pressed.load(std::memory_order_relaxed);
-  if (active && !was) {
+  // Edges first: a press shorter than this task's period still counts (the hook has stopped
+  // the drives already where there is one).
+  hal::GpioEdge edge;
+  bool pulse = false;
+  core::TimeNs pulse_stamp = now;
+  while (input->read_edge(edge).is_ok()) {
+    if (edge.rising && !pulse) {
+      pulse = true;
+      pulse_stamp = edge.stamp;
+    }
+  }
+  const bool was = pressed.load(std::memory_order_relaxed) && stop_sent_;
+  const bool press = (active || pulse) && !was;
+  if (press) {
     ++presses;
     last_press = now;
-    if (events != nullptr) events->record(now, EventKind::kEstopPressed);
-  } else if (!active && was && read_once.load(std::memory_order_relaxed) && events != nullptr) {
+    if (!hooked && read_once.load(std::memory_order_relaxed)) stop_now(pulse ? pulse_stamp : now);
+    if (events != nullptr && read_once.load(std::memory_order_relaxed)) {
+      events->record(now, EventKind::kEstopPressed);
+    }
+  } else if (!active && was && events != nullptr) {
     events->record(now, EventKind::kEstopReleased);
   }
-  pressed.store(active, std::memory_order_relaxed);
+  stop_sent_ = active || pulse;
+  pressed.store(active || pulse, std::memory_order_relaxed);
   read_once.store(true, std::memory_order_release);
-  hal::GpioEdge edge;
-  while (input->read_edge(edge).is_ok()) {
-  }
 }
 
 bool ScanTask::add(core::Arena& arena, hal::LaserScanner& device, const core::Pose3& mount,
@@ -228,23 +259,28 @@ void HealthTask::run(core::TimeNs now) {
 }
 
 void CanTask::run(core::TimeNs now) {
-  master.update(now);
+  drives->update(now);
   const hal::CanBusState s = bus->state();
-  if (s == hal::CanBusState::kBusOff && last_state != hal::CanBusState::kBusOff) {
+  const bool off = s == hal::CanBusState::kBusOff || s == hal::CanBusState::kDown;
+  const bool was_off =
+      last_state == hal::CanBusState::kBusOff || last_state == hal::CanBusState::kDown;
+  if (off && !was_off) {
     ++bus_off_events;
-    if (events != nullptr) events->record(now, EventKind::kBusOff);
-  } else if (s != hal::CanBusState::kBusOff && last_state == hal::CanBusState::kBusOff &&
-             events != nullptr) {
+    if (events != nullptr) {
+      events->record(now, EventKind::kBusOff, s == hal::CanBusState::kDown ? "link down" : "");
+    }
+  } else if (!off && was_off && events != nullptr) {
     events->record(now, EventKind::kBusRecovered);
   }
   last_state = s;
-  for (std::size_t i = 0; i < master.drive_count(); ++i) {
-    const co::DrivePhase p = master.status(i).phase;
+  for (std::size_t i = 0; i < drives->drive_count() && i < kMaxAxes; ++i) {
+    const hal::AxisPhase p = drives->axis(i).phase;
     if (p != last_phase[i] && events != nullptr) {
-      const double node = master.node_id(i);
-      if (p == co::DrivePhase::kLost) events->record(now, EventKind::kDriveLost, "", node);
-      if (p == co::DrivePhase::kFailed) events->record(now, EventKind::kDriveFailed, "", node);
-      if (p == co::DrivePhase::kOperational) {
+      const double node = drives->node_id(i);
+      if (p == hal::AxisPhase::kLost) events->record(now, EventKind::kDriveLost, "", node);
+      if (p == hal::AxisPhase::kFailed) events->record(now, EventKind::kDriveFailed, "", node);
+      if (p == hal::AxisPhase::kFault) events->record(now, EventKind::kDriveFault, "", node);
+      if (p == hal::AxisPhase::kOperational) {
         events->record(now, EventKind::kDriveOperational, "", node);
       }
     }
@@ -252,47 +288,114 @@ void CanTask::run(core::TimeNs now) {
   }
 }
 
-void DriveTask::run(core::TimeNs now) {
-  co::Cia402Master& m = can->master;
-  const bool estop_on = estop == nullptr || estop->pressed.load(std::memory_order_relaxed);
-  const bool drives_ok = m.all_operational(now);
-  if (drives_ok) drives_up = true;
-  const char* reason = nullptr;
-  if (estop_on) {
-    reason = "e-stop pressed";
-  } else if (can->bus->state() == hal::CanBusState::kBusOff) {
-    reason = "CAN bus off";
-  } else if (drives_up && !drives_ok) {
-    reason = "drive not operational";
-  } else if (health != nullptr) {
-    const char* stale = health->stop_reason.load(std::memory_order_relaxed);
-    if (stale != nullptr) reason = stale;  // the name of the stale sensor
+void DriveTask::integrate_odometry(core::TimeNs now) {
+  // Encoder positions, averaged per side: the distance each side rolled since last cycle.
+  const hal::WheelDrives& m = *can->drives;
+  double l = 0.0, r = 0.0;
+  int nl = 0, nr = 0;
+  for (std::size_t i = 0; i < m.drive_count(); ++i) {
+    const hal::AxisStatus a = m.axis(i);
+    if (a.feedback_stamp < 0) return;  // not every wheel reports yet
+    (left[i] ? l : r) += a.position;
+    (left[i] ? nl : nr) += 1;
   }
+  if (nl == 0 || nr == 0) return;
+  l /= nl;
+  r /= nr;
+  if (have_wheels_) {
+    const nav::VelocityCommand d = kinematics.forward({l - last_left_, r - last_right_});
+    nav::integrate_odometry(odom_, d, 1.0);  // d holds the displacement of this cycle
+    odometry_distance += std::fabs(d.linear);
+  }
+  last_left_ = l;
+  last_right_ = r;
+  have_wheels_ = true;
+  odometry.publish({odom_, now});
+}
+
+void DriveTask::run(core::TimeNs now) {
+  hal::WheelDrives& m = *can->drives;
   const bool line_read = estop == nullptr || estop->read_once.load(std::memory_order_acquire);
-  if (!line_read) reason = nullptr;  // not a stop yet: the start-up hold below covers it
-  if (reason != stop_reason && events != nullptr) {
-    if (reason != nullptr) {
-      ++safe_stops;
-      events->record(now, EventKind::kSafeStop, reason);
-    } else {
+  const bool estop_on = estop == nullptr || estop->pressed.load(std::memory_order_relaxed);
+
+  nav::SafetyInputs in;
+  in.estop = estop_on || !line_read;
+  const hal::CanBusState bs = can->bus->state();
+  in.bus_off = bs == hal::CanBusState::kBusOff || bs == hal::CanBusState::kDown;
+  in.drives_ready = true;
+  bool stopped = true;
+  for (std::size_t i = 0; i < m.drive_count(); ++i) {
+    const hal::AxisStatus a = m.axis(i);
+    in.heartbeat_lost = in.heartbeat_lost || a.phase == hal::AxisPhase::kLost;
+    in.drive_fault =
+        in.drive_fault || a.phase == hal::AxisPhase::kFault || a.phase == hal::AxisPhase::kFailed;
+    in.drives_ready = in.drives_ready && a.phase == hal::AxisPhase::kOperational;
+    stopped = stopped && std::fabs(a.velocity) < at_rest;
+  }
+  in.drives_ready = in.drives_ready && m.all_ready(now, false);
+  in.drives_enabled = m.all_ready(now, true);
+  if (control_slips != nullptr) {
+    const std::uint64_t slips = control_slips->load(std::memory_order_relaxed);
+    const std::uint64_t window_start = slip_history_[slip_cursor_];
+    slip_history_[slip_cursor_] = slips;
+    slip_cursor_ = (slip_cursor_ + 1) % std::size(slip_history_);
+    in.control_slip = slips - window_start > slip_limit;
+  }
+  if (chain.state() == nav::SafetyState::kSafeStop && safe_stop_since_ < 0) {
+    safe_stop_since_ = now;
+  }
+  in.wheels_stopped =
+      stopped || (safe_stop_since_ >= 0 && now - safe_stop_since_ > quick_stop_time);
+  in.command_timed_out = limiter.stale(now);
+  if (health != nullptr) {
+    in.sensor_stale = health->stop_reason.load(std::memory_order_relaxed) != nullptr;
+  }
+  if (enable_at_start && chain.state() == nav::SafetyState::kDisabled) {
+    enable_at_start = false;
+    request_enable();
+  }
+  const std::uint64_t requests = enable_requests.load(std::memory_order_relaxed);
+  in.enable_request = requests != enables_seen_;
+  enables_seen_ = requests;
+
+  const nav::SafetyState before = chain.state();
+  decision = chain.update(now, in);
+  if (chain.state() != nav::SafetyState::kSafeStop) safe_stop_since_ = -1;
+  if (chain.changed() && events != nullptr) {
+    const nav::SafetyChain::Transition& t = chain.last();
+    if (t.to == nav::SafetyState::kSafeStop && before != nav::SafetyState::kSafeStop) {
+      events->record(now, EventKind::kSafeStop, nav::stop_cause_name(t.cause));
+    } else if (t.to == nav::SafetyState::kEnabled && before != nav::SafetyState::kEnabled) {
+      events->record(now, EventKind::kMotionEnabled);
+    } else if (t.to == nav::SafetyState::kDisabled && before == nav::SafetyState::kWaiting) {
+      events->record(now, EventKind::kDrivesReady);
+    } else if (t.from == t.to && t.cause != nav::StopCause::kNone) {
+      const char* stale = health != nullptr ? health->stop_reason.load() : nullptr;
+      events->record(now, EventKind::kSoftStop,
+                     t.cause == nav::StopCause::kSensorStale && stale != nullptr
+                         ? stale
+                         : nav::stop_cause_name(t.cause));
+    } else if (t.from == t.to) {
       events->record(now, EventKind::kResume);
     }
   }
-  stop_reason = reason;
-  // Until the drives first come up and the e-stop line has been read the robot simply waits
-  // (the e-stop counts as pressed meanwhile, so the motors stay without torque); afterwards a
-  // stop is a safe stop: the limiter ramps the command to zero at its deceleration limits.
-  const bool starting = !drives_up || !line_read;
-  const bool hold = reason != nullptr || starting;
-  command = limiter.update(now, hold);
-  if (hold || limiter.timed_out()) ++stopped_cycles;
+  if (in.enable_request && chain.state() != nav::SafetyState::kEnabled && events != nullptr) {
+    events->record(now, EventKind::kEnableRefused, nav::stop_cause_name(chain.cause()));
+  }
+  // A quick stop takes the wheels out of the limiter's hands: start again from rest.
+  if (decision.request == hal::DriveRequest::kQuickStop) limiter.reset();
+  command = limiter.update(now, decision.hold);
+  if (decision.hold || decision.request != hal::DriveRequest::kEnable) ++stopped_cycles;
   const nav::SkidSteer::Wheels w = kinematics.inverse(command);
-  double targets[co::Cia402Master::kMaxDrives];
-  for (std::size_t i = 0; i < m.drive_count(); ++i) targets[i] = left[i] ? w.left : w.right;
-  m.command({targets, m.drive_count()}, !estop_on);
+  double targets[CanTask::kMaxAxes];
+  for (std::size_t i = 0; i < m.drive_count() && i < CanTask::kMaxAxes; ++i) {
+    targets[i] = left[i] ? w.left : w.right;
+  }
+  m.command({targets, m.drive_count()}, decision.request);
   // The motor-enable line feeds the drives' safe-torque-off input: low while the e-stop is
   // pressed, whatever the CAN side believes.
   if (!motor_enable->write(!estop_on).is_ok()) ++enable_write_failures;
+  integrate_odometry(now);
 }
 
 void NavTask::run(core::TimeNs now) {
@@ -300,11 +403,11 @@ void NavTask::run(core::TimeNs now) {
   if (!pose.valid) return;
   if (previous_stamp >= 0 && est.stamp > previous_stamp) {
     // Displacement the wheels measured over the interval, against the estimate's.
-    const co::Cia402Master& m = drive->can->master;
+    const hal::WheelDrives& m = *drive->can->drives;
     double l = 0.0, r = 0.0;
     int nl = 0, nr = 0;
     for (std::size_t i = 0; i < m.drive_count(); ++i) {
-      (drive->left[i] ? l : r) += m.status(i).velocity;
+      (drive->left[i] ? l : r) += m.axis(i).velocity;
       (drive->left[i] ? nl : nr) += 1;
     }
     const nav::VelocityCommand v =
@@ -321,7 +424,11 @@ void NavTask::run(core::TimeNs now) {
   previous = est.pose;
   previous_stamp = est.stamp;
   const nav::VelocityCommand cmd = follower.update(est.pose);
-  drive->limiter.set_target(cmd, now);
+  if (silenced.load(std::memory_order_relaxed)) {
+    ++silenced_cycles;
+  } else {
+    drive->limiter.set_target(cmd, now);
+  }
   if (follower.done() && !done_logged) {
     done_logged = true;
     if (events != nullptr) events->record(now, EventKind::kRouteDone);

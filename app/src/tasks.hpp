@@ -9,6 +9,7 @@
 #include "strider/core/arena.hpp"
 #include "strider/core/fixed_vector.hpp"
 #include "strider/core/geometry.hpp"
+#include "strider/core/seqlock.hpp"
 #include "strider/hal/can_bus.hpp"
 #include "strider/hal/canopen/cia402_master.hpp"
 #include "strider/hal/clock.hpp"
@@ -18,8 +19,10 @@
 #include "strider/hal/pose_source.hpp"
 #include "strider/hal/rgbd_camera.hpp"
 #include "strider/hal/spinning_lidar.hpp"
+#include "strider/hal/wheel_drives.hpp"
 #include "strider/nav/command_limiter.hpp"
 #include "strider/nav/route_follower.hpp"
+#include "strider/nav/safety_chain.hpp"
 #include "strider/nav/skid_steer.hpp"
 #include "strider/perception/depth_summary.hpp"
 #include "strider/perception/hit_grid.hpp"
@@ -58,17 +61,37 @@ struct ImuTask {
   void run(core::TimeNs now);
 };
 
-// Fail-safe: a line that cannot be read counts as pressed.
+// Fail-safe: a line that cannot be read counts as pressed. A press stops every drive at
+// once: from the backend's edge thread where it has one (libgpiod: the kernel's edge wakes
+// it), else from this task's first look at the pressed line; the drive task's quick stop
+// follows on the next control cycle either way.
 struct EstopTask {
+  static constexpr std::size_t kMaxPresses = 64;
+  struct Press {
+    core::TimeNs edge = -1;  // the line's edge time (kernel timestamp on Linux)
+    core::TimeNs sent = -1;  // when the stop frames had been handed to the bus
+  };
   hal::GpioInput* input = nullptr;
+  hal::WheelDrives* drives = nullptr;
   EventLog* events = nullptr;
   std::atomic<bool> pressed{true};     // until the first good read says otherwise
   std::atomic<bool> read_once{false};  // the line has been read (pressed or not) at least once
   std::uint64_t presses = 0;
   std::uint64_t read_failures = 0;
   core::TimeNs last_press = -1;
+  bool hooked = false;  // the backend's edge thread calls on_edge()
+  const hal::Clock* clock = nullptr;
+  Press press_log[kMaxPresses];
+  std::atomic<std::size_t> press_count{0};
 
+  // Installs the edge hook where the backend has an edge thread.
+  void attach_hook();
+  static void on_edge(void* self, const hal::GpioEdge& edge);
   void run(core::TimeNs now);
+
+ private:
+  void stop_now(core::TimeNs edge_stamp);
+  bool stop_sent_ = false;  // for the press in progress (task side)
 };
 
 // Counts inputs dropped whole for impossible values, and logs the first of each run of them.
@@ -213,16 +236,38 @@ struct HealthTask {
   void run(core::TimeNs now);
 };
 
-// The CAN side of the drive: the CANopen master's cycle, bus state and drive life cycle.
+// The CAN side of the drive: the motor drivers' cycle (CiA 402 or ODrive), bus state and
+// each axis' life cycle in the event log.
 struct CanTask {
+  static constexpr std::size_t kMaxAxes = 8;
   hal::CanBus* bus = nullptr;
-  hal::canopen::Cia402Master master;
+  hal::WheelDrives* drives = nullptr;
   EventLog* events = nullptr;
   std::uint64_t bus_off_events = 0;
   hal::CanBusState last_state = hal::CanBusState::kErrorActive;
-  hal::canopen::DrivePhase last_phase[hal::canopen::Cia402Master::kMaxDrives] = {};
+  hal::AxisPhase last_phase[kMaxAxes] = {};
 
   void run(core::TimeNs now);
+};
+
+// Wheel odometry from the encoders, integrated every control cycle and published as a pose
+// stream (any rate group may read it).
+class WheelOdometry final : public hal::PoseSource {
+ public:
+  [[nodiscard]] core::Status read(hal::PoseEstimate& out) override {
+    if (updates_.load(std::memory_order_acquire) == 0) return core::Status::no_data();
+    out = pose_.load();
+    return core::Status::ok();
+  }
+  void publish(const hal::PoseEstimate& e) {
+    pose_.store(e);
+    updates_.fetch_add(1, std::memory_order_release);
+  }
+  [[nodiscard]] std::uint64_t updates() const { return updates_.load(std::memory_order_relaxed); }
+
+ private:
+  core::SeqLock<hal::PoseEstimate> pose_;
+  std::atomic<std::uint64_t> updates_{0};
 };
 
 // Limits, the safety chain and the kinematics between a velocity command and the wheels.
@@ -230,20 +275,43 @@ struct DriveTask {
   explicit DriveTask(const nav::VelocityLimits& limits) : limiter(limits) {}
   nav::CommandLimiter limiter;
   nav::SkidSteer kinematics{};
-  bool left[hal::canopen::Cia402Master::kMaxDrives] = {};
+  nav::SafetyChain chain;
+  bool left[CanTask::kMaxAxes] = {};
   CanTask* can = nullptr;
   const EstopTask* estop = nullptr;
   const HealthTask* health = nullptr;
   hal::GpioOutput* motor_enable = nullptr;
   EventLog* events = nullptr;
+  // The control group's slip counter (the scheduler's), and how many slips within the last
+  // second stop the robot.
+  const std::atomic<std::uint64_t>* control_slips = nullptr;
+  std::uint32_t slip_limit = 3;
+  core::TimeNs quick_stop_time = core::from_ms(1500);  // longest a quick stop may take
+  double at_rest = 0.05;                               // rad/s per wheel: stopped
   nav::VelocityCommand command{};
-  const char* stop_reason = nullptr;  // the active safe-stop reason
-  bool drives_up = false;             // every drive reached operation enabled once
+  nav::SafetyDecision decision{};
   std::uint64_t stopped_cycles = 0;
-  std::uint64_t safe_stops = 0;
   std::uint64_t enable_write_failures = 0;
+  // The mission's (or the bench test's) start is its operator's enable: given once, when the
+  // drives first come up. Every later enable after a safe stop must be asked for.
+  bool enable_at_start = true;
+  WheelOdometry odometry;
+  double odometry_distance = 0.0;  // m travelled by the wheels
 
+  // An explicit enable (operator, mission step): taken on the next cycle. Any thread.
+  void request_enable() { enable_requests.fetch_add(1, std::memory_order_relaxed); }
   void run(core::TimeNs now);
+
+ private:
+  void integrate_odometry(core::TimeNs now);
+  std::atomic<std::uint64_t> enable_requests{0};
+  std::uint64_t enables_seen_ = 0;
+  core::TimeNs safe_stop_since_ = -1;
+  std::uint64_t slip_history_[50] = {};  // the slip counter over the last second of cycles
+  std::size_t slip_cursor_ = 0;
+  double last_left_ = 0.0, last_right_ = 0.0;
+  bool have_wheels_ = false;
+  core::Pose2 odom_{};
 };
 
 // Follows the route on the estimated pose, and cross-checks the estimate against wheel
@@ -258,6 +326,8 @@ struct NavTask {
   double jump_threshold = 0.3;  // m of disagreement within one cycle
   std::uint64_t pose_jumps = 0;
   bool done_logged = false;
+  std::atomic<bool> silenced{false};  // a fault: commands held back (a hung planner)
+  std::uint64_t silenced_cycles = 0;
 
   void run(core::TimeNs now);
 };

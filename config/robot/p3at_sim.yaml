@@ -13,6 +13,8 @@ robot:
     max_yaw_rate: 2.0           # rad/s
     max_accel: 0.8              # m/s^2
     max_yaw_accel: 3.0          # rad/s^2
+    max_jerk: 4.0               # m/s^3
+    max_yaw_jerk: 15.0          # rad/s^3
     command_timeout: 0.3        # s without a fresh command -> decelerate to stop
   sensors:
     coronal_lidar:              # Hokuyo UTM-30LX on the mast, scan plane across the motion
@@ -59,7 +61,7 @@ robot:
       rate_hz: 200
       mount: {xyz: [0.0, 0.0, 0.20], rpy: [0.0, 0.0, 0.0]}
   can:
-    backend: sim
+    backend: sim                # or socketcan (the robot)
     interface: can0
     rx_queue: 256
   drives:                       # one CANopen CiA 402 controller per wheel
@@ -74,6 +76,8 @@ robot:
     heartbeat_period: 0.1       # s, set into every drive (0x1017)
     heartbeat_timeout: 0.35     # s, both ways: a silent drive faults, a silent host stops the drives
     transition_timeout: 0.5     # s per CiA 402 state transition
+    sync: true                  # CiA 402: Strider produces SYNC; TPDOs answer it (false: event timers)
+    quick_stop_decel: 12.0      # wheel rad/s^2 of the drives' own quick-stop ramp (0x6085)
   sim:                          # simulation only
     drive_time_constant: 0.08   # s, velocity loop lag of the simulated drives
     collision_height: 0.5       # m: solids starting higher pass over the robot
@@ -90,12 +94,16 @@ robot:
     depth_noise_k: 0.001        # RGB-D depth sigma = k * z^2 (m)
   gpio:
     estop:                      # normally-closed button to ground: pressed = line high
-      backend: sim
-      chip: gpiochip0
-      line: 3
+      backend: sim              # or gpiod (the robot)
+      chip: gpiochip0           # path, name, label (tegra234-gpio) or number
+      line: 3                   # offset; or line_name: a name from the device tree
       active_low: true
+      debounce: 0.02            # s; the first edge acts at once, chatter after it is ignored
     motor_enable:
       backend: sim
       chip: gpiochip0
       line: 5
       active_low: false
+  safety:                       # the safety chain (docs/drive.md)
+    control_slip_limit: 3       # control-group slips within 1 s that quick-stop the robot
+    quick_stop_time: 1.5        # s a quick stop may take before the drives are held without torque

@@ -1,6 +1,7 @@
 #include "strider/nav/command_limiter.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace strider::nav {
 
@@ -8,8 +9,36 @@ namespace {
 double clamp_abs(double v, double limit) {
   return std::clamp(v, -limit, limit);
 }
-double slew(double from, double to, double max_step) {
-  return from + std::clamp(to - from, -max_step, max_step);
+// One axis of a jerk-limited ramp: the acceleration moves toward what reaches `to` soonest
+// without overshoot (the braking distance at the jerk limit is accounted for), bounded by
+// the acceleration limit, and changes at most jerk * dt per step.
+double ramp(double from, double to, double& accel, double max_accel, double max_jerk,
+            double max_speed, double dt) {
+  if (dt <= 0.0) return from;
+  const double err = to - from;
+  // Largest acceleration toward the target that can still be brought to zero at the jerk
+  // limit by the time the error is gone: a^2 / (2 j) <= |err|.
+  const double a_stop = std::sqrt(2.0 * max_jerk * std::fabs(err));
+  double want = std::copysign(std::min(max_accel, a_stop), err);
+  // The same bound against the speed limit on either side, so that even a reversal that the
+  // jerk limit makes slow does not carry the speed past it.
+  const double a_hi = std::sqrt(2.0 * max_jerk * std::max(0.0, max_speed - from));
+  const double a_lo = -std::sqrt(2.0 * max_jerk * std::max(0.0, max_speed + from));
+  want = std::clamp(want, a_lo, a_hi);
+  const double da = max_jerk * dt;
+  accel = std::clamp(want, accel - da, accel + da);
+  double next = from + accel * dt;
+  if (std::fabs(next) > max_speed) {
+    // Never past the limit, even at the cost of the jerk bound (one step at most).
+    next = std::copysign(max_speed, next);
+    accel = (next - from) / dt;
+  }
+  // Land on the target instead of dithering around it.
+  if ((err >= 0.0 && next >= to) || (err <= 0.0 && next <= to)) {
+    next = to;
+    accel = 0.0;
+  }
+  return next;
 }
 }  // namespace
 
@@ -24,10 +53,10 @@ VelocityCommand CommandLimiter::update(core::TimeNs now, bool stop_requested) {
     want.linear = clamp_abs(target_.linear, limits_.max_linear);
     want.angular = clamp_abs(target_.angular, limits_.max_angular);
   }
-  const double step_v = limits_.max_linear_accel * std::max(dt, 0.0);
-  const double step_w = limits_.max_angular_accel * std::max(dt, 0.0);
-  output_.linear = slew(output_.linear, want.linear, step_v);
-  output_.angular = slew(output_.angular, want.angular, step_w);
+  output_.linear = ramp(output_.linear, want.linear, accel_.linear, limits_.max_linear_accel,
+                        limits_.max_linear_jerk, limits_.max_linear, dt);
+  output_.angular = ramp(output_.angular, want.angular, accel_.angular, limits_.max_angular_accel,
+                         limits_.max_angular_jerk, limits_.max_angular, dt);
   return output_;
 }
 

@@ -49,7 +49,7 @@ struct CanopenHarness {
       clock.advance(core::from_ms(1));
       drive.step(clock.now(), 0.001, (f.data[7] & 1) != 0);
       if (clock.now() % core::from_ms(20) == 0) {
-        master.command(targets, true);
+        master.command(targets, hal::DriveRequest::kEnable);
         master.update(clock.now());
       }
       hal::CanFrame sink;

@@ -139,7 +139,13 @@ TEST(Run, OfficeMissionCompletes) {
                                 t[i][1].as<double>() - t[i - 1][1].as<double>());
     ASSERT_LE(d, 0.25) << i;
   }
-  EXPECT_EQ(r.report["safety"]["safe_stops"].as<int>(), 0);
+  for (const auto& c : r.report["safety"]["stops"]) EXPECT_EQ(c.second.as<int>(), 0) << c.first;
+  EXPECT_EQ(r.report["safety"]["enables"].as<int>(), 1);
+  // Wheel odometry from the encoders at the control rate (50 Hz) follows the true distance.
+  const double dist = r.report["mission"]["distance_m"].as<double>();
+  EXPECT_NEAR(r.report["safety"]["odometry_distance_m"].as<double>(), dist, 0.02 * dist + 0.05);
+  EXPECT_GE(r.report["safety"]["odometry_updates"].as<double>(),
+            45.0 * r.report["mission"]["duration_s"].as<double>());
   // The streaming architecture ran the whole way: the ring wrapped, nothing was dropped, the
   // rolling grid followed the path in chunks 2 m apart and reused what it had fitted.
   const YAML::Node pc = r.report["perception"];
@@ -210,43 +216,78 @@ YAML::Node find_fault(const YAML::Node& faults, const std::string& kind) {
 }
 
 // Every kind of fault, at its scheduled time, noticed by the system, which stops the robot
-// safely where it must and carries on after: the mission still completes.
+// safely where it must and carries on after: the mission still completes. Latched stops
+// (bus-off, heartbeat loss, e-stop) quick-stop the drives and resume only on the operator's
+// re-enable, which is refused while the cause is present; soft stops (a stale sensor, a
+// command timeout) decelerate and resume on their own.
 TEST(Run, FaultsAreInjectedDetectedAndSurvived) {
   const RunOutput r = run_mission(7, 240.0, "office_faults.yaml");
   const YAML::Node faults = r.report["faults"];
-  ASSERT_EQ(faults.size(), 7U);
+  ASSERT_EQ(faults.size(), 12U);
   for (const auto& f : faults) {
     const std::string kind = f["kind"].as<std::string>();
-    SCOPED_TRACE(kind);
+    SCOPED_TRACE(kind + " at " + f["at_s"].as<std::string>());
     EXPECT_TRUE(f["injected"].as<bool>());
     ASSERT_TRUE(f["detected"].as<bool>()) << f["reaction"].as<std::string>();
     const double at = f["at_s"].as<double>(), detected = f["detected_s"].as<double>();
     EXPECT_GE(detected, at);
     EXPECT_LT(detected, at + 0.6);  // within the slowest watchdog (heartbeat 350 ms + cycle)
-    if (kind != "pose_jump" && kind != "estop_release") {
-      ASSERT_TRUE(f["safe_stop_s"]) << kind;
-      EXPECT_LT(f["safe_stop_s"].as<double>(), at + 0.6);
+    const bool latched = kind == "can_bus_off" || kind == "heartbeat_loss" || kind == "estop_press";
+    const bool soft = kind == "sensor_dropout" || kind == "nan_ranges" || kind == "command_silence";
+    if (latched || soft) {
+      const char* key = latched ? "safe_stop_s" : "soft_stop_s";
+      ASSERT_TRUE(f[key]) << kind;
+      EXPECT_FALSE(f[latched ? "soft_stop_s" : "safe_stop_s"]);
+      EXPECT_LT(f[key].as<double>(), at + 0.6);
       ASSERT_TRUE(f["at_rest_s"]) << kind;
       EXPECT_LT(f["at_rest_s"].as<double>(), at + 2.5);  // 0.3 m/s braked at the limits
+      ASSERT_TRUE(f["resumed_s"]) << kind;
     }
-    if (kind != "pose_jump" && kind != "estop_press") {
-      EXPECT_TRUE(f["resumed_s"]) << kind;
+    if (latched) {
+      // Only the operator's enable brings it back, never the cause clearing by itself.
+      const double resumed = f["resumed_s"].as<double>();
+      bool by_enable = false;
+      for (const auto& g : faults) {
+        if (g["kind"].as<std::string>() == "reenable" &&
+            std::fabs(g["at_s"].as<double>() - resumed) < 0.05 &&
+            g["reaction"].as<std::string>().rfind("enable accepted", 0) == 0) {
+          by_enable = true;
+        }
+      }
+      EXPECT_TRUE(by_enable) << "resumed at " << resumed;
     }
     if (kind == "pose_jump") {
       EXPECT_FALSE(f["resumed_s"]);  // it never stopped the robot
     }
   }
-  EXPECT_EQ(find_fault(faults, "estop_press")["safe_stop_reason"].as<std::string>(),
-            "e-stop pressed");
-  EXPECT_EQ(find_fault(faults, "heartbeat_loss")["safe_stop_reason"].as<std::string>(),
-            "drive not operational");
-  EXPECT_EQ(find_fault(faults, "nan_ranges")["safe_stop_reason"].as<std::string>(),
-            "horizontal_lidar");
-  EXPECT_EQ(find_fault(faults, "sensor_dropout")["safe_stop_reason"].as<std::string>(),
-            "coronal_lidar");
+  EXPECT_EQ(find_fault(faults, "estop_press")["stop_cause"].as<std::string>(), "e-stop");
+  EXPECT_EQ(find_fault(faults, "heartbeat_loss")["stop_cause"].as<std::string>(),
+            "drive heartbeat lost");
+  EXPECT_EQ(find_fault(faults, "can_bus_off")["stop_cause"].as<std::string>(), "CAN bus off");
+  EXPECT_EQ(find_fault(faults, "command_silence")["stop_cause"].as<std::string>(),
+            "command timeout");
+  EXPECT_EQ(find_fault(faults, "nan_ranges")["stop_cause"].as<std::string>(), "horizontal_lidar");
+  EXPECT_EQ(find_fault(faults, "sensor_dropout")["stop_cause"].as<std::string>(), "coronal_lidar");
+  // The re-enable while the e-stop was still held was refused.
+  int refused = 0;
+  for (const auto& g : faults) {
+    if (g["kind"].as<std::string>() == "reenable" &&
+        g["reaction"].as<std::string>() == "enable refused: e-stop still present") {
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused, 1);
+  const YAML::Node safety = r.report["safety"];
+  EXPECT_EQ(safety["stops"]["e-stop"].as<int>(), 1);
+  EXPECT_EQ(safety["stops"]["drive heartbeat lost"].as<int>(), 1);
+  EXPECT_EQ(safety["stops"]["CAN bus off"].as<int>(), 1);
+  EXPECT_EQ(safety["stops"]["command timeout"].as<int>(), 1);
+  EXPECT_EQ(safety["enables_refused"].as<int>(), 1);
+  EXPECT_EQ(safety["enables"].as<int>(), 4);  // mission start + three re-enables
+  EXPECT_GE(r.report["can"]["canopen"]["estop_frames"].as<int>(), 4);  // one per drive
   EXPECT_GT(r.report["sensors"]["horizontal_lidar"]["malformed_scans"].as<int>(), 10);
   EXPECT_GE(r.report["can"]["canopen"]["heartbeat_losses"].as<int>(), 1);
-  EXPECT_GE(r.report["safety"]["pose_jumps"].as<int>(), 1);
+  EXPECT_GE(safety["pose_jumps"].as<int>(), 1);
   EXPECT_TRUE(r.report["mission"]["completed"].as<bool>());
   EXPECT_EQ(r.report["mission"]["collisions"].as<int>(), 0);
 }

@@ -21,3 +21,5 @@ strider_test(strider_unit_canopen SOURCES test_canopen.cpp
 strider_test(strider_unit_eval SOURCES test_eval.cpp LIBS strider::app LABELS unit)
 strider_test(strider_unit_plant SOURCES test_plant.cpp
   LIBS strider::hal_sim strider::hal_canopen strider::nav LABELS unit)
+strider_test(strider_unit_drive SOURCES test_drive.cpp
+  LIBS strider::nav strider::hal_sim strider::hal_odrive strider::hal_linux LABELS unit)

@@ -183,7 +183,8 @@ struct Robot {
   SimCia402Drive drives[4];
   co::Cia402Master master;
   static constexpr double kCountsPerRad = 38.3 * 2000 / (2 * M_PI);
-  Robot() {
+  Robot() : Robot(co::MasterConfig{}) {}
+  explicit Robot(const co::MasterConfig& cfg) {
     co::DriveSpec specs[4];
     for (int i = 0; i < 4; ++i) {
       sim::SimDriveConfig c;
@@ -192,20 +193,35 @@ struct Robot {
       drives[i].power_on(0);
       specs[i] = {c.node_id, kCountsPerRad, i < 2 ? 1 : -1};
     }
-    EXPECT_TRUE(master.init(*host, specs, co::MasterConfig{}).is_ok());
+    EXPECT_TRUE(master.init(*host, specs, cfg).is_ok());
   }
   // The drives step every millisecond, the master every 20 ms (the control rate group).
   void run(int ms, double wheel = 0.0, bool enable = true) {
+    run_request(ms, wheel, enable ? hal::DriveRequest::kEnable : hal::DriveRequest::kDisable);
+  }
+  void run_request(int ms, double wheel, hal::DriveRequest request) {
     const double targets[4] = {wheel, wheel, wheel, wheel};
     for (int i = 0; i < ms; ++i) {
       clock.advance(from_ms(1));
       for (SimCia402Drive& d : drives) d.step(clock.now(), 0.001, true);
       if (clock.now() % from_ms(20) == 0) {
-        master.command(targets, enable);
+        master.command(targets, request);
         master.update(clock.now());
       }
     }
   }
+  // Every frame a listener on the bus sees while `fn` runs.
+  template <typename Fn>
+  std::vector<CanFrame> record(Fn fn) {
+    CanFrame f;
+    while (tap->receive(f).is_ok()) {
+    }
+    fn();
+    std::vector<CanFrame> out;
+    while (tap->receive(f).is_ok()) out.push_back(f);
+    return out;
+  }
+  SimCanBus* tap = net.attach(arena, 8192);
 };
 
 TEST(Cia402Master, BringsDrivesUpAndFollowsTargets) {
@@ -281,6 +297,162 @@ TEST(Cia402Master, StaleSdoRepliesAreRejected) {
   ASSERT_TRUE(rogue->send(bogus).is_ok());
   r.run(2000);
   EXPECT_GE(r.master.counters().sdo_mismatched, 1U);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+}
+
+// Quick stop: controlword 0x0002 in RPDO1 on the wire, the drive ramps down at 0x6085 and
+// drops torque by itself; the master holds it ready without torque until asked again.
+TEST(Cia402Master, QuickStopRampsDownAndHoldsWithoutTorque) {
+  Robot r;
+  r.run(2000, 3.0);
+  ASSERT_TRUE(r.master.all_operational(r.clock.now()));
+  r.run(1500, 3.0);
+  const std::vector<CanFrame> wire =
+      r.record([&] { r.run_request(60, 3.0, hal::DriveRequest::kQuickStop); });
+  int quick = 0;
+  for (const CanFrame& f : wire) {
+    if (f.id >= 0x201 && f.id <= 0x204) {
+      ASSERT_EQ(f.dlc, 6);
+      EXPECT_EQ(co::get_u16(f.data), co::kCwQuickStop);
+      EXPECT_EQ(co::get_u32(f.data + 2), 0U);  // no target during a quick stop
+      ++quick;
+    }
+  }
+  EXPECT_EQ(quick, 4 * 3);  // every drive, every control cycle
+  for (const SimCia402Drive& d : r.drives) {
+    EXPECT_EQ(d.power_state(), co::PowerState::kQuickStopActive);
+  }
+  r.run_request(1500, 3.0, hal::DriveRequest::kQuickStop);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(r.drives[i].velocity(), 0.0);
+    // Stopped: switch on disabled by itself, then held ready (no torque) by the master.
+    EXPECT_EQ(r.drives[i].power_state(), co::PowerState::kReadyToSwitchOn) << i;
+    EXPECT_FALSE(r.master.axis(i).enabled);
+  }
+  EXPECT_EQ(r.master.counters().quick_stops, 1U);
+  // And back: enable walks the state machine up again.
+  r.run(1500, 1.0);
+  EXPECT_TRUE(r.master.all_ready(r.clock.now(), true));
+  EXPECT_NEAR(r.master.status(0).velocity, 1.0, 0.05);
+}
+
+// The e-stop fast path: one quick-stop frame per drive at once, whatever update() is doing.
+TEST(Cia402Master, EmergencyStopSendsEveryDriveItsQuickStopAtOnce) {
+  Robot r;
+  r.run(2000, 2.0);
+  const std::vector<CanFrame> wire = r.record([&] { r.master.emergency_stop(); });
+  ASSERT_EQ(wire.size(), 4U);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(wire[i].id, 0x201U + i);
+    EXPECT_EQ(wire[i].dlc, 6);
+    const std::uint8_t want[6] = {0x02, 0x00, 0, 0, 0, 0};
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(wire[i].data[k], want[k]) << i << " byte " << k;
+  }
+  EXPECT_EQ(r.master.counters().estop_frames.load(), 4U);
+  r.run(5);
+  for (const SimCia402Drive& d : r.drives) {
+    EXPECT_EQ(d.power_state(), co::PowerState::kQuickStopActive);
+  }
+}
+
+// Without SYNC the drives are told to send their TPDOs on a 10 ms event timer.
+TEST(Cia402Master, WithoutSyncTpdosRunOnTheirEventTimers) {
+  co::MasterConfig cfg;
+  cfg.sync = false;
+  Robot r(cfg);
+  r.run(2000, 0.0);
+  ASSERT_TRUE(r.master.all_operational(r.clock.now()));
+  const std::vector<CanFrame> wire = r.record([&] { r.run(200, 1.0); });
+  int sync = 0, tpdo1 = 0;
+  for (const CanFrame& f : wire) {
+    if (f.id == co::kSync) ++sync;
+    if (f.id == co::kTpdo1 + 1) ++tpdo1;
+  }
+  EXPECT_EQ(sync, 0);
+  EXPECT_NEAR(tpdo1, 20, 2);  // every 10 ms for 200 ms
+}
+
+// The start-up reads the device type first: a controller that is not a CiA 402 drive is
+// refused (failed), never driven.
+TEST(Cia402Master, ADeviceOfAnotherProfileIsRefused) {
+  core::Arena arena{"t"};
+  SimClock clock;
+  SimCanNetwork net{clock};
+  SimCanBus* host = net.attach(arena, 256);
+  SimCanBus* impostor = net.attach(arena, 256);
+  co::Cia402Master master;
+  const co::DriveSpec spec[] = {{7, 1000.0, 1}};
+  ASSERT_TRUE(master.init(*host, spec, co::MasterConfig{}).is_ok());
+  for (int ms = 0; ms < 400; ++ms) {
+    clock.advance(from_ms(1));
+    CanFrame f;
+    while (impostor->receive(f).is_ok()) {
+      if (f.id == co::kNmt && f.data[0] == 0x82) {
+        (void)impostor->send(co::heartbeat_frame(7, co::NmtState::kBootUp));
+      }
+      if (f.id == co::kSdoRequest + 7 && f.data[0] == co::kSdoUploadRequest) {
+        CanFrame reply;
+        reply.id = co::kSdoResponse + 7;
+        reply.dlc = 8;
+        reply.data[0] = co::kSdoUploadResponse;
+        co::put_u16(reply.data + 1, co::kDeviceType);
+        co::put_u32(reply.data + 4, 0x00000191);  // CiA 401 I/O module
+        (void)impostor->send(reply);
+      }
+    }
+    if (clock.now() % from_ms(20) == 0) {
+      master.command({}, hal::DriveRequest::kEnable);
+      master.update(clock.now());
+    }
+    if (master.status(0).phase == co::DrivePhase::kFailed) break;
+  }
+  EXPECT_EQ(master.status(0).phase, co::DrivePhase::kFailed);
+}
+
+// Bad frames from the bus: each kind counted, none of them disturbs the drives.
+TEST(Cia402Master, BadFramesAreCountedAndIgnored) {
+  Robot r;
+  r.run(2000, 1.0);
+  ASSERT_TRUE(r.master.all_operational(r.clock.now()));
+  SimCanBus* rogue = r.net.attach(r.arena, 16);
+  CanFrame f;
+  f.id = co::kHeartbeat + 1;  // heartbeat with DLC 2
+  f.dlc = 2;
+  f.data[0] = 0x05;
+  ASSERT_TRUE(rogue->send(f).is_ok());
+  f = CanFrame{};
+  f.id = co::kTpdo1 + 2;  // RTR frame
+  f.flags = CanFrame::kRemote;
+  ASSERT_TRUE(rogue->send(f).is_ok());
+  f = CanFrame{};
+  f.id = 0x18FF0001;  // extended frame
+  f.flags = CanFrame::kExtended;
+  f.dlc = 8;
+  ASSERT_TRUE(rogue->send(f).is_ok());
+  f = CanFrame{};
+  f.id = co::kTpdo1 + 0x55;  // a node nobody configured
+  f.dlc = 6;
+  ASSERT_TRUE(rogue->send(f).is_ok());
+  const co::MasterCounters& c = r.master.counters();
+  const std::uint64_t malformed = c.malformed, ignored = c.ignored, unexpected = c.unexpected;
+  r.run(100, 1.0);
+  EXPECT_EQ(c.malformed, malformed + 1);
+  EXPECT_EQ(c.ignored, ignored + 2);
+  EXPECT_EQ(c.unexpected, unexpected + 1);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+}
+
+// A drive that drops out of NMT operational (another master, its own error behaviour) is
+// started again.
+TEST(Cia402Master, ADriveThatLeavesOperationalIsStartedAgain) {
+  Robot r;
+  r.run(2000, 1.0);
+  SimCanBus* rogue = r.net.attach(r.arena, 16);
+  ASSERT_TRUE(rogue->send(co::nmt_frame(co::NmtCommand::kPreOperational, 2)).is_ok());
+  r.run(400, 1.0);
+  EXPECT_GE(r.master.counters().nmt_restarts, 1U);
+  EXPECT_EQ(r.drives[1].nmt_state(), co::NmtState::kOperational);
+  r.run(1000, 1.0);
   EXPECT_TRUE(r.master.all_operational(r.clock.now()));
 }
 

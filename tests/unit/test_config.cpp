@@ -302,14 +302,17 @@ TEST(Config, EveryShippedWorldLoads) {
 TEST(Config, FaultScheduleIsRead) {
   const MissionConfig m =
       load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office_faults.yaml");
-  ASSERT_EQ(m.faults.size(), 7U);
+  ASSERT_EQ(m.faults.size(), 12U);
   EXPECT_EQ(m.faults[0].kind, FaultKind::kSensorDropout);
   EXPECT_EQ(m.faults[0].sensor, "coronal_lidar");
   EXPECT_DOUBLE_EQ(m.faults[0].duration, 1.5);
   EXPECT_EQ(m.faults[2].kind, FaultKind::kPoseJump);
   EXPECT_DOUBLE_EQ(m.faults[2].jump[1], -0.4);
-  EXPECT_EQ(m.faults[4].node, 3);
-  EXPECT_EQ(m.faults[6].kind, FaultKind::kEstopRelease);
+  EXPECT_EQ(m.faults[4].kind, FaultKind::kReenable);
+  EXPECT_EQ(m.faults[5].node, 3);
+  EXPECT_EQ(m.faults[9].kind, FaultKind::kEstopRelease);
+  EXPECT_EQ(m.faults[11].kind, FaultKind::kCommandSilence);
+  EXPECT_DOUBLE_EQ(m.faults[11].duration, 1.5);
 }
 
 TEST(Cli, UsageErrorsExitWith2AndHelpWith0) {

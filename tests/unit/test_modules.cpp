@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "strider/core/arena.hpp"
-#include "strider/nav/command_limiter.hpp"
 #include "strider/nav/route_follower.hpp"
 #include "strider/nav/skid_steer.hpp"
 #include "strider/perception/depth_summary.hpp"
@@ -17,66 +16,6 @@ namespace strider {
 namespace {
 
 using core::from_ms;
-
-nav::VelocityLimits test_limits(double accel) {
-  nav::VelocityLimits lim;
-  lim.max_linear = 0.5;
-  lim.max_angular = 1.0;
-  lim.max_linear_accel = accel;
-  lim.max_angular_accel = 2.0 * accel;
-  lim.command_timeout = from_ms(300);
-  return lim;
-}
-
-TEST(CommandLimiter, NoCommandMeansStopped) {
-  nav::CommandLimiter c(test_limits(1.0));
-  EXPECT_EQ(c.update(from_ms(100), false).linear, 0.0);
-  EXPECT_TRUE(c.timed_out());
-}
-
-TEST(CommandLimiter, SlewsAtTheAccelerationLimit) {
-  nav::CommandLimiter c(test_limits(1.0));
-  c.set_target({2.0, -5.0}, 0);
-  (void)c.update(0, false);
-  const nav::VelocityCommand out = c.update(from_ms(100), false);
-  EXPECT_NEAR(out.linear, 0.1, 1e-12);    // 1 m/s^2 for 100 ms
-  EXPECT_NEAR(out.angular, -0.2, 1e-12);  // 2 rad/s^2 for 100 ms
-}
-
-TEST(CommandLimiter, NeverExceedsTheSpeedLimits) {
-  nav::CommandLimiter c(test_limits(100.0));
-  c.set_target({2.0, -5.0}, 0);
-  nav::VelocityCommand out{};
-  for (int i = 0; i <= 4; ++i) out = c.update(from_ms(50 * i), false);
-  EXPECT_DOUBLE_EQ(out.linear, 0.5);
-  EXPECT_DOUBLE_EQ(out.angular, -1.0);
-}
-
-TEST(CommandLimiter, StopRequestDeceleratesAtTheLimit) {
-  nav::CommandLimiter c(test_limits(1.0));
-  nav::VelocityCommand out{};
-  for (int i = 0; i <= 12; ++i) {
-    c.set_target({0.5, 0.0}, from_ms(50 * i));
-    out = c.update(from_ms(50 * i), false);
-  }
-  ASSERT_DOUBLE_EQ(out.linear, 0.5);
-  out = c.update(from_ms(700), true);
-  EXPECT_NEAR(out.linear, 0.4, 1e-12);
-}
-
-TEST(CommandLimiter, StaleCommandDecaysToZero) {
-  nav::VelocityLimits lim;
-  lim.max_linear_accel = 10.0;
-  lim.max_angular_accel = 10.0;
-  nav::CommandLimiter c(lim);
-  c.set_target({0.5, 0.0}, 0);
-  c.update(0, false);
-  c.update(from_ms(200), false);
-  EXPECT_GT(c.output().linear, 0.0);
-  c.update(from_ms(400), false);  // 400 ms > 300 ms timeout
-  EXPECT_TRUE(c.timed_out());
-  EXPECT_EQ(c.output().linear, 0.0);
-}
 
 TEST(ScanProjector, TransformsValidReturnsAndCountsInvalid) {
   core::Arena arena("t");

@@ -64,7 +64,7 @@ struct Robot {
     const int cycles = static_cast<int>(std::lround(seconds / 0.02));
     for (int i = 0; i < cycles; ++i) {
       clock.advance(core::from_ms(20));
-      master.command(t, true);
+      master.command(t, hal::DriveRequest::kEnable);
       master.update(clock.now());
     }
   }
@@ -138,7 +138,8 @@ TEST(SimPlant, MotorEnableLowStopsTheRobot) {
   r.drive(1.0, {0.3, 0.0});
   EXPECT_LT(std::fabs(r.body.state().speed), 0.01);
   for (std::size_t i = 0; i < 4; ++i) {
-    EXPECT_EQ(r.plant.drive(i).power_state(), canopen::PowerState::kSwitchOnDisabled);
+    EXPECT_EQ(static_cast<hal::sim::SimCia402Drive&>(r.plant.drive(i)).power_state(),
+              canopen::PowerState::kSwitchOnDisabled);
   }
 }
 

@@ -10,24 +10,6 @@ constexpr core::TimeNs kRetryPause = core::from_ms(1000);
 constexpr core::TimeNs kFaultResetPause = core::from_ms(500);
 }  // namespace
 
-const char* phase_name(DrivePhase p) {
-  switch (p) {
-    case DrivePhase::kWaitBoot:
-      return "waiting for boot-up";
-    case DrivePhase::kConfiguring:
-      return "configuring";
-    case DrivePhase::kEnabling:
-      return "enabling";
-    case DrivePhase::kOperational:
-      return "operational";
-    case DrivePhase::kLost:
-      return "lost (heartbeat)";
-    case DrivePhase::kFailed:
-      return "failed";
-  }
-  return "?";
-}
-
 core::Status Cia402Master::init(CanBus& bus, std::span<const DriveSpec> drives,
                                 const MasterConfig& config) {
   if (drives.empty() || drives.size() > kMaxDrives) {
@@ -45,14 +27,17 @@ core::Status Cia402Master::init(CanBus& bus, std::span<const DriveSpec> drives,
     }
     const std::uint8_t id = d.spec.node_id;
     auto add = [&d](std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t v) {
-      d.steps[d.step_count++] = Step{index, sub, size, v};
+      d.steps[d.step_count++] = Step{index, sub, size, v, false, 0};
     };
+    // First make sure it is a CiA 402 drive: device type 0x1000, low word = profile 402.
+    d.steps[d.step_count++] = Step{kDeviceType, 0, 4, 402, true, 0xFFFF};
     add(kProducerHeartbeat, 0, 2, cfg_.drive_heartbeat_ms);
     add(kConsumerHeartbeat, 1, 4,
         static_cast<std::uint32_t>(cfg_.host_node_id) << 16 | cfg_.host_heartbeat_timeout_ms);
     add(kModesOfOperation, 0, 1, static_cast<std::uint8_t>(cfg_.mode));
     add(kProfileAcceleration, 0, 4, cfg_.profile_accel);
     add(kProfileDeceleration, 0, 4, cfg_.profile_accel);
+    add(kQuickStopDeceleration, 0, 4, cfg_.quick_stop_decel);
     // The CiA 301 remapping sequence: disable the PDO, zero its mapping count, write the
     // entries, set the count, the transmission type, and enable it again.
     auto map_pdo = [&add](std::uint16_t comm, std::uint16_t map, std::uint32_t cob,
@@ -65,24 +50,66 @@ core::Status Cia402Master::init(CanBus& bus, std::span<const DriveSpec> drives,
       add(comm, 2, 1, type);
       add(comm, 1, 4, cob);
     };
-    static_assert(kMaxSteps >= 5 + 7 + 7 + 6, "room for the whole start-up sequence");
+    static_assert(kMaxSteps >= 7 + 7 + 7 + 6, "room for the whole start-up sequence");
+    // TPDOs on every SYNC, or on the drive's event timer (sub 5, ms) without SYNC.
+    const std::uint8_t tpdo_type = cfg_.sync ? 1 : 255;
     // RPDO1: controlword + target velocity, acted on at receipt (type 255).
     map_pdo(kRpdoComm, kRpdoMap, kRpdo1 + id,
             {map_entry(kControlword, 0, 16), map_entry(kTargetVelocity, 0, 32)}, 255);
     // TPDO1: statusword + velocity actual; TPDO2: position actual; both on every SYNC.
     map_pdo(kTpdoComm, kTpdoMap, kTpdo1 + id,
-            {map_entry(kStatusword, 0, 16), map_entry(kVelocityActual, 0, 32)}, 1);
-    map_pdo(kTpdoComm + 1, kTpdoMap + 1, kTpdo2 + id, {map_entry(kPositionActual, 0, 32)}, 1);
+            {map_entry(kStatusword, 0, 16), map_entry(kVelocityActual, 0, 32)}, tpdo_type);
+    map_pdo(kTpdoComm + 1, kTpdoMap + 1, kTpdo2 + id, {map_entry(kPositionActual, 0, 32)},
+            tpdo_type);
+    if (!cfg_.sync) {
+      add(kTpdoComm, 5, 2, cfg_.tpdo_period_ms);
+      add(kTpdoComm + 1, 5, 2, cfg_.tpdo_period_ms);
+    }
   }
   started_ = false;
   return core::Status::ok();
 }
 
-void Cia402Master::command(std::span<const double> wheel_velocity, bool enable) {
-  enable_ = enable;
+void Cia402Master::command(std::span<const double> wheel_velocity, DriveRequest request) {
+  const bool quick = request == DriveRequest::kQuickStop;
+  if (quick && !quick_stop_) ++counters_.quick_stops;
+  quick_stop_ = quick;
+  enable_ = request == DriveRequest::kEnable;
   for (std::size_t i = 0; i < count_; ++i) {
-    drives_[i].target = i < wheel_velocity.size() && enable ? wheel_velocity[i] : 0.0;
+    drives_[i].target = i < wheel_velocity.size() && enable_ ? wheel_velocity[i] : 0.0;
   }
+}
+
+void Cia402Master::emergency_stop() {
+  for (std::size_t i = 0; i < count_; ++i) {
+    CanFrame f;
+    f.id = kRpdo1 + drives_[i].spec.node_id;
+    f.dlc = 6;
+    put_u16(f.data, kCwQuickStop);
+    if (bus_->send(f).is_ok()) counters_.estop_frames.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+AxisStatus Cia402Master::axis(std::size_t i) const {
+  const DriveStatus& st = drives_[i].status;
+  AxisStatus a;
+  a.phase = st.phase;
+  a.enabled = st.phase == DrivePhase::kOperational && st.power == PowerState::kOperationEnabled;
+  a.velocity = st.velocity;
+  a.position = st.position;
+  a.feedback_stamp = st.feedback_stamp;
+  a.fault_code = st.last_emcy;
+  return a;
+}
+
+std::size_t Cia402Master::receive_filters(std::span<CanFilter> out) const {
+  // The low 7 bits of every CANopen COB-ID carry the node: one filter per drive passes its
+  // EMCY, TPDOs, SDO replies and heartbeat (RTR and extended frames too, to be counted).
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < count_ && n < out.size(); ++i) {
+    out[n++] = CanFilter{drives_[i].spec.node_id, 0x7F};
+  }
+  return n;
 }
 
 void Cia402Master::send(const CanFrame& f) {
@@ -108,17 +135,23 @@ void Cia402Master::restart(Drive& d, core::TimeNs now) {
 
 void Cia402Master::handle(const CanFrame& f, core::TimeNs now) {
   ++counters_.frames_rx;
-  if ((f.flags & (CanFrame::kError | CanFrame::kRemote | CanFrame::kExtended)) != 0) return;
+  if ((f.flags & (CanFrame::kError | CanFrame::kRemote | CanFrame::kExtended)) != 0) {
+    ++counters_.ignored;
+    return;
+  }
   const std::uint32_t fn = f.id & 0x780;
   const auto node = static_cast<std::uint8_t>(f.id & 0x7F);
   Drive* d = nullptr;
   for (std::size_t i = 0; i < count_; ++i) {
     if (drives_[i].spec.node_id == node) d = &drives_[i];
   }
-  if (d == nullptr || node == 0) return;
+  if (d == nullptr || node == 0) {
+    if (f.id != kSync && f.id != kHeartbeat + cfg_.host_node_id) ++counters_.unexpected;
+    return;
+  }
   DriveStatus& st = d->status;
   if (fn == kHeartbeat) {
-    if (f.dlc < 1) {
+    if (f.dlc != 1) {
       ++counters_.malformed;
       return;
     }
@@ -130,11 +163,20 @@ void Cia402Master::handle(const CanFrame& f, core::TimeNs now) {
       return;
     }
     d->last_heartbeat = now;
-    if (st.phase == DrivePhase::kLost) restart(*d, now);  // back: configure from scratch
+    if (st.phase == DrivePhase::kLost) {
+      restart(*d, now);  // back: configure from scratch
+    } else if ((st.phase == DrivePhase::kEnabling || st.phase == DrivePhase::kOperational ||
+                st.phase == DrivePhase::kFault) &&
+               f.data[0] != static_cast<std::uint8_t>(NmtState::kOperational)) {
+      // It left NMT operational (its own communication error behaviour, or another master):
+      // its PDOs are dead. Start it again; the power state machine follows.
+      ++counters_.nmt_restarts;
+      send(nmt_frame(NmtCommand::kStart, node));
+    }
     return;
   }
   if (fn == kEmcy) {
-    if (f.dlc < 3) {
+    if (f.dlc != 8) {
       ++counters_.malformed;
       return;
     }
@@ -186,7 +228,18 @@ void Cia402Master::handle(const CanFrame& f, core::TimeNs now) {
       enter(*d, DrivePhase::kFailed, now);
       return;
     }
-    if (f.data[0] != kSdoDownloadResponse) {
+    if (s.upload) {
+      // An expedited upload reply: 0x43 | (4 - n) << 2 with the size bit, or 0x42 unsized.
+      if ((f.data[0] & 0xE2) != 0x42) {
+        ++counters_.sdo_mismatched;
+        return;
+      }
+      if ((get_u32(f.data + 4) & s.value_mask) != s.value) {
+        st.last_abort = kAbortGeneral;  // not the device we were told it is
+        enter(*d, DrivePhase::kFailed, now);
+        return;
+      }
+    } else if (f.data[0] != kSdoDownloadResponse) {
       ++counters_.sdo_mismatched;
       return;
     }
@@ -221,7 +274,8 @@ void Cia402Master::advance(Drive& d, core::TimeNs now) {
       }
       if (!d.sdo_pending) {
         const Step& s = d.steps[d.step];
-        send(sdo_download(d.spec.node_id, s.index, s.sub, s.value, s.size));
+        send(s.upload ? sdo_upload(d.spec.node_id, s.index, s.sub)
+                      : sdo_download(d.spec.node_id, s.index, s.sub, s.value, s.size));
         d.sdo_pending = true;
         d.sdo_sent = now;
       }
@@ -229,6 +283,7 @@ void Cia402Master::advance(Drive& d, core::TimeNs now) {
     }
     case DrivePhase::kEnabling:
     case DrivePhase::kOperational:
+    case DrivePhase::kFault:
       break;
   }
   if (d.last_heartbeat >= 0 && now - d.last_heartbeat > cfg_.drive_heartbeat_timeout) {
@@ -243,13 +298,34 @@ void Cia402Master::advance(Drive& d, core::TimeNs now) {
 
   // Power state machine: one transition per command, toward operation enabled when enabled,
   // toward switched on (no torque) otherwise.
-  const PowerState p = st.feedback_stamp >= 0 ? st.power : PowerState::kNotReadyToSwitchOn;
+  PowerState p = st.feedback_stamp >= 0 ? st.power : PowerState::kNotReadyToSwitchOn;
   if (p != d.transition_from) {
     d.transition_from = p;
     d.transition_since = now;
   }
   std::uint16_t cw = d.controlword;
   bool settled = false;
+  if (quick_stop_) {
+    // Quick stop: from operation enabled the drive ramps down at 0x6085 by itself and then
+    // drops torque; hold the command there. Elsewhere there is no torque: stay ready.
+    // Faults stay latched until the request changes (the operator re-enables).
+    settled = true;
+    switch (p) {
+      case PowerState::kOperationEnabled:
+      case PowerState::kQuickStopActive:
+        cw = kCwQuickStop;
+        break;
+      case PowerState::kFault:
+      case PowerState::kFaultReactionActive:
+      case PowerState::kNotReadyToSwitchOn:
+        cw = kCwDisableVoltage;
+        break;
+      default:
+        cw = kCwShutdown;
+        break;
+    }
+    p = PowerState::kNotReadyToSwitchOn;  // skips the walk below
+  }
   switch (p) {
     case PowerState::kSwitchOnDisabled:
       cw = kCwShutdown;
@@ -289,13 +365,22 @@ void Cia402Master::advance(Drive& d, core::TimeNs now) {
     d.transition_since = now;
   }
   d.controlword = cw;
-  st.phase = p == PowerState::kOperationEnabled ? DrivePhase::kOperational : DrivePhase::kEnabling;
+  const PowerState actual = st.feedback_stamp >= 0 ? st.power : PowerState::kNotReadyToSwitchOn;
+  if (actual == PowerState::kFault || actual == PowerState::kFaultReactionActive) {
+    st.phase = DrivePhase::kFault;
+  } else if (actual == PowerState::kOperationEnabled ||
+             (!enable_ &&
+              (actual == PowerState::kSwitchedOn || actual == PowerState::kReadyToSwitchOn))) {
+    st.phase = DrivePhase::kOperational;
+  } else {
+    st.phase = DrivePhase::kEnabling;
+  }
 
   CanFrame f;
   f.id = kRpdo1 + d.spec.node_id;
   f.dlc = 6;
   put_u16(f.data, cw);
-  const double counts = enable_ && p == PowerState::kOperationEnabled
+  const double counts = enable_ && actual == PowerState::kOperationEnabled
                             ? d.target * d.spec.counts_per_rad * d.spec.direction
                             : 0.0;
   const double clamped = std::fmax(-2147483647.0, std::fmin(2147483647.0, counts));
@@ -314,21 +399,24 @@ void Cia402Master::update(core::TimeNs now) {
   }
   while (bus_->receive(f).is_ok()) handle(f, now);
   for (std::size_t i = 0; i < count_; ++i) advance(drives_[i], now);
-  CanFrame sync;
-  sync.id = kSync;
-  sync.dlc = 0;
-  send(sync);
+  if (cfg_.sync) {
+    CanFrame sync;
+    sync.id = kSync;
+    sync.dlc = 0;
+    send(sync);
+  }
   if (now >= next_host_heartbeat_) {
     next_host_heartbeat_ = now + cfg_.host_heartbeat_period;
     send(heartbeat_frame(cfg_.host_node_id, NmtState::kOperational));
   }
 }
 
-bool Cia402Master::all_operational(core::TimeNs now) const {
+bool Cia402Master::all_ready(core::TimeNs now, bool enabled) const {
   for (std::size_t i = 0; i < count_; ++i) {
     const DriveStatus& s = drives_[i].status;
     if (s.phase != DrivePhase::kOperational || s.feedback_stamp < 0 ||
-        now - s.feedback_stamp > cfg_.feedback_timeout) {
+        now - s.feedback_stamp > cfg_.feedback_timeout ||
+        (enabled && s.power != PowerState::kOperationEnabled)) {
       return false;
     }
   }

@@ -26,7 +26,7 @@ int mappable_bits(std::uint16_t index, bool rx) {
 
 }  // namespace
 
-void SimCia402Drive::attach(const SimDriveConfig& cfg, SimCanBus* bus) {
+void SimCia402Drive::attach(const SimDriveConfig& cfg, CanBus* bus) {
   cfg_ = cfg;
   bus_ = bus;
 }
@@ -123,9 +123,12 @@ void SimCia402Drive::apply_controlword(std::uint16_t cw) {
     state_ = PowerState::kSwitchOnDisabled;
     return;
   }
-  if ((cw & 0x06) == 0x02) {  // quick stop
-    state_ = state_ == PowerState::kOperationEnabled ? PowerState::kQuickStopActive
-                                                     : PowerState::kSwitchOnDisabled;
+  if ((cw & 0x06) == 0x02) {  // quick stop; repeated while active, it keeps the ramp going
+    if (state_ == PowerState::kOperationEnabled) {
+      state_ = PowerState::kQuickStopActive;
+    } else if (state_ != PowerState::kQuickStopActive) {
+      state_ = PowerState::kSwitchOnDisabled;
+    }
     return;
   }
   if (state_ == PowerState::kQuickStopActive) return;  // leaves by itself when stopped
@@ -178,6 +181,8 @@ bool SimCia402Drive::od_read(std::uint16_t index, std::uint8_t sub, std::uint32_
       return one(accel_, 4);
     case co::kProfileDeceleration:
       return one(decel_, 4);
+    case co::kQuickStopDeceleration:
+      return one(quick_decel_, 4);
     case co::kTargetVelocity:
       return one(static_cast<std::uint32_t>(target_), 4);
     case co::kConsumerHeartbeat:
@@ -274,6 +279,10 @@ bool SimCia402Drive::od_write(std::uint16_t index, std::uint8_t sub, std::uint32
     case co::kProfileDeceleration:
       if (v == 0) return abort = co::kAbortRange, false;
       (index == co::kProfileAcceleration ? accel_ : decel_) = v;
+      return true;
+    case co::kQuickStopDeceleration:
+      if (v == 0) return abort = co::kAbortRange, false;
+      quick_decel_ = v;
       return true;
     case co::kTargetVelocity:
       target_ = static_cast<std::int32_t>(v);
@@ -483,7 +492,10 @@ void SimCia402Drive::step(core::TimeNs now, double dt, bool power_stage) {
   }
   if (torque) {
     const bool speeding_up = std::fabs(set) > std::fabs(profile_) && set * profile_ >= 0.0;
-    const double a = (speeding_up ? accel_ : decel_) * dt;
+    const double a = (state_ == PowerState::kQuickStopActive ? quick_decel_
+                      : speeding_up                          ? accel_
+                                                             : decel_) *
+                     dt;
     profile_ += std::clamp(set - profile_, -a, a);
     velocity_ += (profile_ - velocity_) * std::min(1.0, dt / cfg_.time_constant);
   } else {

@@ -31,7 +31,16 @@ bool SimPlant::init(core::Arena& arena, const PlantConfig& cfg, const PlantWheel
     wheels_[i] = wheels[i];
     SimCanBus* ep = network.attach(arena, rx_queue);
     if (ep == nullptr) return false;
-    drives_[i].attach(wheels[i].drive, ep);
+    if (wheels[i].odrive) {
+      SimOdriveConfig oc;
+      oc.node_id = wheels[i].drive.node_id;
+      oc.time_constant = wheels[i].drive.time_constant;
+      odrive_[i].attach(oc, ep);
+      drives_[i] = &odrive_[i];
+    } else {
+      cia402_[i].attach(wheels[i].drive, ep);
+      drives_[i] = &cia402_[i];
+    }
   }
   estimate_ = body.pose();
   return collision_log_.init(arena, cfg.collision_capacity) &&
@@ -56,7 +65,7 @@ void SimPlant::step(core::TimeNs now) {
   if (hook_ != nullptr) hook_(hook_ctx_, now);
   if (last_ < 0) {
     // Power-on: every drive boots and announces itself.
-    for (std::size_t i = 0; i < count_; ++i) drives_[i].power_on(now);
+    for (std::size_t i = 0; i < count_; ++i) drives_[i]->power_on(now);
     last_ = now;
     pose_source_.publish({estimate_, now});
     (void)trajectory_.push_back({now, body_->pose()});
@@ -68,8 +77,8 @@ void SimPlant::step(core::TimeNs now) {
   double left = 0.0, right = 0.0;
   int nl = 0, nr = 0;
   for (std::size_t i = 0; i < count_; ++i) {
-    drives_[i].step(now, dt, power);
-    const double w = wheels_[i].direction * drives_[i].velocity() / wheels_[i].counts_per_rad;
+    drives_[i]->step(now, dt, power);
+    const double w = wheels_[i].direction * drives_[i]->velocity() / wheels_[i].counts_per_rad;
     (wheels_[i].left ? left : right) += w;
     (wheels_[i].left ? nl : nr) += 1;
   }

@@ -79,9 +79,9 @@ struct CanConfig {
   std::uint32_t rx_queue = 256;
 };
 
-// The wheel drives: CANopen CiA 402 controllers, one per wheel.
+// The wheel drives: CANopen CiA 402 or ODrive (CANSimple) controllers, one axis per wheel.
 struct DrivesConfig {
-  std::string protocol;            // cia402
+  std::string protocol;            // cia402 | odrive
   std::int8_t mode = 3;            // 3 profile velocity, 9 cyclic synchronous velocity
   std::vector<std::uint8_t> left;  // node ids, front to back
   std::vector<std::uint8_t> right;
@@ -92,6 +92,8 @@ struct DrivesConfig {
   double heartbeat_period_s = 0.1;
   double heartbeat_timeout_s = 0.35;
   double transition_timeout_s = 0.5;
+  bool sync = true;                // CiA 402: SYNC producer on; TPDOs on SYNC (else timers)
+  double quick_stop_decel = 12.0;  // wheel rad/s^2 the drives' quick stop ramps at
   [[nodiscard]] double counts_per_rad() const {
     return gear_ratio * encoder_counts_per_rev / (2.0 * 3.14159265358979323846);
   }
@@ -112,10 +114,18 @@ struct RobotSimConfig {
 };
 
 struct GpioLineConfig {
-  std::string backend;
-  std::string chip;
-  std::uint32_t line = 0;
+  std::string backend;     // sim | gpiod
+  std::string chip;        // path, name, label or number (libgpiod lookup)
+  std::uint32_t line = 0;  // offset, unless line_name is set
+  std::string line_name;
   bool active_low = false;
+  double debounce_s = 0.0;  // inputs only
+};
+
+// The safety chain's own limits (docs/drive.md).
+struct SafetyConfig {
+  std::uint32_t control_slip_limit = 3;  // control-group slips within one second: quick stop
+  double quick_stop_time = 1.5;          // s a quick stop may take before torque is dropped
 };
 
 struct BaseConfig {
@@ -141,6 +151,7 @@ struct RobotConfig {
   RobotSimConfig sim{};
   GpioLineConfig estop{};
   GpioLineConfig motor_enable{};
+  SafetyConfig safety{};
 };
 
 struct GroupConfig {
@@ -176,6 +187,8 @@ enum class FaultKind : std::uint8_t {
   kHeartbeatLoss,
   kEstopPress,
   kEstopRelease,
+  kCommandSilence,  // the navigator stops sending velocity commands (a hung planner)
+  kReenable,        // an operator's explicit re-enable of motion (not a fault: an action)
 };
 const char* fault_name(FaultKind k);
 
@@ -205,6 +218,9 @@ struct MissionConfig {
 // Throws ConfigError with the one-line message.
 // world_override replaces the mission's world file (strider run --world).
 MissionConfig load_mission(const std::string& path, const std::string& world_override = {});
+
+// Loads one robot file alone (strider drive-test, strider sim-drives).
+RobotConfig load_robot(const std::string& path);
 
 // Loads one world file alone (strider eval).
 WorldConfig load_world(const std::string& path);

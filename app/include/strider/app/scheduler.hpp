@@ -128,6 +128,10 @@ class Scheduler {
   [[nodiscard]] TaskStats task_stats(std::size_t i) const;
   [[nodiscard]] GroupStats group_stats(std::size_t i) const;
   [[nodiscard]] TimeNs base_tick() const { return base_tick_; }
+  // A group's live slip counter, for tasks that react to their own group slipping.
+  [[nodiscard]] const std::atomic<std::uint64_t>& group_slips(std::size_t g) const {
+    return group_stats_[g].slips;
+  }
 
   // Writes the statistics table to a file descriptor without allocating (SIGUSR1 handler path).
   void print_stats(int fd) const;

@@ -7,6 +7,7 @@
 // a time with a timeout. It produces the host heartbeat (drives configured to watch it stop when
 // Strider dies) and SYNC, consumes the drives' heartbeats (a silence faults that drive) and
 // EMCY, and re-configures a drive that boots again.
+#include <atomic>
 #include <cstdint>
 #include <span>
 
@@ -14,6 +15,7 @@
 #include "strider/core/time.hpp"
 #include "strider/hal/can_bus.hpp"
 #include "strider/hal/canopen/protocol.hpp"
+#include "strider/hal/wheel_drives.hpp"
 
 namespace strider::hal::canopen {
 
@@ -35,19 +37,20 @@ struct MasterConfig {
   core::TimeNs transition_timeout = core::from_ms(500);
   core::TimeNs feedback_timeout = core::from_ms(100);  // TPDO older than this: no feedback
   std::uint32_t profile_accel = 200000;                // counts/s^2, 0x6083 / 0x6084
+  std::uint32_t quick_stop_decel = 400000;             // counts/s^2, 0x6085
   std::int8_t mode = kModeProfileVelocity;
+  // true: the master produces SYNC every update and the TPDOs answer it; false: the drives
+  // send their TPDOs on an event timer of tpdo_period_ms.
+  bool sync = true;
+  std::uint16_t tpdo_period_ms = 10;
 };
 
-// Where a drive is in its life cycle.
-enum class DrivePhase : std::uint8_t {
-  kWaitBoot,     // reset sent, waiting for the boot-up message
-  kConfiguring,  // SDO sequence running
-  kEnabling,     // NMT operational, walking the power state machine
-  kOperational,  // operation enabled, following targets
-  kLost,         // heartbeat silent: treated as failed until it boots or beats again
-  kFailed,       // configuration refused (SDO abort) or no boot-up: retried after a pause
-};
-[[nodiscard]] const char* phase_name(DrivePhase p);
+// Where a drive is in its life cycle (kEnabling: NMT operational, walking the power state
+// machine; kFailed: an SDO abort, a wrong device type or no boot-up).
+using DrivePhase = AxisPhase;
+[[nodiscard]] inline const char* phase_name(DrivePhase p) {
+  return axis_phase_name(p);
+}
 
 struct DriveStatus {
   DrivePhase phase = DrivePhase::kWaitBoot;
@@ -71,35 +74,53 @@ struct MasterCounters {
   std::uint64_t boots = 0;
   std::uint64_t transition_timeouts = 0;
   std::uint64_t fault_resets = 0;
-  std::uint64_t malformed = 0;  // wrong length for their COB-ID
+  std::uint64_t malformed = 0;                 // wrong length for their COB-ID
+  std::uint64_t ignored = 0;                   // RTR, extended or error frames
+  std::uint64_t unexpected = 0;                // a COB-ID no configured drive uses
+  std::uint64_t nmt_restarts = 0;              // a drive left NMT operational and was started again
+  std::uint64_t quick_stops = 0;               // quick-stop requests begun (each a run of cycles)
+  std::atomic<std::uint64_t> estop_frames{0};  // frames sent by emergency_stop()
 };
 
-class Cia402Master {
+class Cia402Master final : public WheelDrives {
  public:
   static constexpr std::size_t kMaxDrives = 8;
-  static constexpr std::size_t kMaxSteps = 28;
+  static constexpr std::size_t kMaxSteps = 30;
 
   [[nodiscard]] core::Status init(CanBus& bus, std::span<const DriveSpec> drives,
                                   const MasterConfig& config);
-  // Targets for the next update, wheel rad/s per drive; enable = false holds the drives in
-  // "switched on" with zero target (torque off after the ramp).
-  void command(std::span<const double> wheel_velocity, bool enable);
+  // kEnable: operation enabled, following the targets; kDisable: held in "switched on"
+  // (no torque) with zero target; kQuickStop: controlword quick stop (the drive ramps down at
+  // 0x6085 and drops torque), then held ready to switch on.
+  void command(std::span<const double> wheel_velocity, DriveRequest request) override;
   // Receive, time out, advance each drive, send RPDOs, SYNC and the host heartbeat.
-  void update(core::TimeNs now);
+  void update(core::TimeNs now) override;
+  // RPDO1 with the quick-stop controlword to every drive, at once (thread-safe).
+  void emergency_stop() override;
 
-  [[nodiscard]] std::size_t drive_count() const { return count_; }
+  [[nodiscard]] std::size_t drive_count() const override { return count_; }
   [[nodiscard]] const DriveStatus& status(std::size_t i) const { return drives_[i].status; }
-  [[nodiscard]] std::uint8_t node_id(std::size_t i) const { return drives_[i].spec.node_id; }
+  [[nodiscard]] std::uint32_t node_id(std::size_t i) const override {
+    return drives_[i].spec.node_id;
+  }
+  [[nodiscard]] AxisStatus axis(std::size_t i) const override;
+  [[nodiscard]] bool all_ready(core::TimeNs now, bool enabled) const override;
+  [[nodiscard]] std::size_t receive_filters(std::span<CanFilter> out) const override;
+  [[nodiscard]] const char* protocol() const override { return "cia402"; }
   // Every drive operation-enabled with fresh feedback.
-  [[nodiscard]] bool all_operational(core::TimeNs now) const;
+  [[nodiscard]] bool all_operational(core::TimeNs now) const { return all_ready(now, true); }
   [[nodiscard]] const MasterCounters& counters() const { return counters_; }
 
  private:
+  // One SDO of the start-up sequence: a download of `value`, or (upload) a read whose value
+  // must satisfy (read & value_mask) == value.
   struct Step {
     std::uint16_t index;
     std::uint8_t sub;
     std::uint8_t size;
     std::uint32_t value;
+    bool upload = false;
+    std::uint32_t value_mask = 0;
   };
   struct Drive {
     DriveSpec spec{};
@@ -131,6 +152,7 @@ class Cia402Master {
   Drive drives_[kMaxDrives]{};
   std::size_t count_ = 0;
   bool enable_ = false;
+  bool quick_stop_ = false;
   bool started_ = false;
   core::TimeNs next_host_heartbeat_ = 0;
   MasterCounters counters_{};

@@ -71,6 +71,7 @@ inline constexpr std::uint16_t kPositionActual = 0x6064;
 inline constexpr std::uint16_t kVelocityActual = 0x606C;
 inline constexpr std::uint16_t kProfileAcceleration = 0x6083;
 inline constexpr std::uint16_t kProfileDeceleration = 0x6084;
+inline constexpr std::uint16_t kQuickStopDeceleration = 0x6085;
 inline constexpr std::uint16_t kTargetVelocity = 0x60FF;
 inline constexpr std::int8_t kModeProfileVelocity = 3;
 inline constexpr std::int8_t kModeCyclicVelocity = 9;

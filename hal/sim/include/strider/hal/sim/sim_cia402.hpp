@@ -1,15 +1,17 @@
 #pragma once
-// A simulated CANopen CiA 402 motor controller on a SimCanBus endpoint: NMT slave with boot-up
-// and heartbeat producer, heartbeat consumer of the host, expedited SDO server over its object
-// dictionary, configurable RPDO1 / TPDO1 / TPDO2 mapping, SYNC- or timer-driven TPDOs, EMCY,
-// the power state machine and profile- / cyclic-velocity modes. The velocity loop is a
-// first-order lag behind an acceleration-limited profile; the encoder integrates it.
-// It is the peer the real master (hal/canopen) talks to in simulation.
+// A simulated CANopen CiA 402 motor controller on a CAN bus endpoint (simulated, or SocketCAN in
+// the target test bed): NMT slave with boot-up and heartbeat producer, heartbeat consumer of the
+// host, expedited SDO server over its object dictionary, configurable RPDO1 / TPDO1 / TPDO2
+// mapping, SYNC- or timer-driven TPDOs, EMCY, the power state machine and profile- /
+// cyclic-velocity modes. The velocity loop is a first-order lag behind an acceleration-limited
+// profile; the encoder integrates it. It is the peer the real master (hal/canopen) talks to in
+// simulation.
 #include <cstdint>
 
 #include "strider/core/time.hpp"
 #include "strider/hal/canopen/protocol.hpp"
 #include "strider/hal/sim/sim_can.hpp"
+#include "strider/hal/sim/sim_motor.hpp"
 
 namespace strider::hal::sim {
 
@@ -20,7 +22,7 @@ struct SimDriveConfig {
   std::int32_t max_velocity = 400000;  // counts/s, motor limit
 };
 
-class SimCia402Drive {
+class SimCia402Drive final : public SimMotorController {
  public:
   struct Pdo {
     std::uint32_t cob_id = canopen::kPdoDisabled;
@@ -43,19 +45,19 @@ class SimCia402Drive {
   };
 
   SimCia402Drive() = default;
-  void attach(const SimDriveConfig& cfg, SimCanBus* bus);
+  void attach(const SimDriveConfig& cfg, CanBus* bus);
   // Power-on (or NMT reset): object dictionary defaults, boot-up message, pre-operational.
-  void power_on(core::TimeNs now);
+  void power_on(core::TimeNs now) override;
   // Handles pending frames, then advances the state machine and the motor by dt seconds.
   // power_stage: the safe-torque-off input (the robot's motor-enable line).
-  void step(core::TimeNs now, double dt, bool power_stage);
+  void step(core::TimeNs now, double dt, bool power_stage) override;
 
-  void set_heartbeat_silenced(bool on) { silenced_ = on; }
-  [[nodiscard]] double velocity() const { return velocity_; }  // counts/s
+  void set_heartbeat_silenced(bool on) override { silenced_ = on; }
+  [[nodiscard]] double velocity() const override { return velocity_; }  // counts/s
   [[nodiscard]] std::int32_t position() const { return static_cast<std::int32_t>(position_); }
   [[nodiscard]] canopen::PowerState power_state() const { return state_; }
   [[nodiscard]] canopen::NmtState nmt_state() const { return nmt_; }
-  [[nodiscard]] std::uint8_t node_id() const { return cfg_.node_id; }
+  [[nodiscard]] std::uint8_t node_id() const override { return cfg_.node_id; }
   [[nodiscard]] const Counters& counters() const { return counters_; }
   [[nodiscard]] std::uint16_t statusword() const;
 
@@ -75,7 +77,7 @@ class SimCia402Drive {
   void reset_communication();
 
   SimDriveConfig cfg_{};
-  SimCanBus* bus_ = nullptr;
+  CanBus* bus_ = nullptr;
   canopen::NmtState nmt_ = canopen::NmtState::kBootUp;
   canopen::PowerState state_ = canopen::PowerState::kSwitchOnDisabled;
   bool voltage_ = true;
@@ -87,6 +89,7 @@ class SimCia402Drive {
   std::int8_t mode_ = 0;
   std::int32_t target_ = 0;
   std::uint32_t accel_ = 200000, decel_ = 200000;  // counts/s^2
+  std::uint32_t quick_decel_ = 400000;             // counts/s^2, 0x6085
   std::uint16_t heartbeat_ms_ = 0;
   std::uint32_t consumer_ = 0;   // node << 16 | ms
   core::TimeNs host_seen_ = -1;  // consumer armed by the first host heartbeat

@@ -17,6 +17,7 @@
 #include "strider/hal/sim/sim_can.hpp"
 #include "strider/hal/sim/sim_cia402.hpp"
 #include "strider/hal/sim/sim_clock.hpp"
+#include "strider/hal/sim/sim_odrive.hpp"
 #include "strider/hal/sim/sim_world.hpp"
 
 namespace strider::hal::sim {
@@ -29,8 +30,9 @@ struct OdometryErrors {
 };
 
 struct PlantWheel {
-  SimDriveConfig drive{};
-  double counts_per_rad = 1.0;
+  SimDriveConfig drive{};       // node id, time constants (also used by an ODrive axis)
+  bool odrive = false;          // an ODrive axis instead of a CiA 402 drive
+  double counts_per_rad = 1.0;  // the controller's native velocity unit per wheel rad/s
   int direction = 1;
   bool left = true;
 };
@@ -88,7 +90,7 @@ class SimPlant final : public SimClock::Stepper {
   SimPoseSource& pose_source() { return pose_source_; }
   // The estimate jumps by (dx, dy, dyaw): a relocalisation error, as a fault.
   void jump_estimate(double dx, double dy, double dyaw);
-  SimCia402Drive& drive(std::size_t i) { return drives_[i]; }
+  SimMotorController& drive(std::size_t i) { return *drives_[i]; }
   [[nodiscard]] std::size_t wheel_count() const { return count_; }
   // Index of the drive with this node id, or -1.
   [[nodiscard]] int drive_index(std::uint8_t node) const;
@@ -106,7 +108,9 @@ class SimPlant final : public SimClock::Stepper {
   const SimWorld* world_ = nullptr;
   SimBody* body_ = nullptr;
   const GpioOutput* enable_ = nullptr;
-  SimCia402Drive drives_[kMaxWheels];
+  SimCia402Drive cia402_[kMaxWheels];
+  SimOdriveAxis odrive_[kMaxWheels];
+  SimMotorController* drives_[kMaxWheels] = {};
   PlantWheel wheels_[kMaxWheels];
   std::size_t count_ = 0;
   SimPoseSource pose_source_;
