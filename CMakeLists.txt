@@ -17,6 +17,7 @@ option(STRIDER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(STRIDER_BOUNDS_CHECKS "Bounds-check the fixed containers (on in debug and asan)" OFF)
 option(STRIDER_BUILD_TESTS "Build the unit and integration tests" ON)
 option(STRIDER_BUILD_BENCH "Build the benchmarks" ON)
+option(STRIDER_TARGET_TESTS "Register the real-kernel target stage (tests/target, label target)" OFF)
 
 include(cmake/StriderWarnings.cmake)
 

@@ -10,3 +10,9 @@ target_include_directories(strider_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gener
 
 add_executable(strider src/main.cpp)
 target_link_libraries(strider PRIVATE strider::app)
+
+# The drive bench tools without OpenCV and the perception stack (only what the drive code
+# references is linked; --as-needed keeps the unused shared libraries out).
+add_executable(strider-drive src/drive_main.cpp)
+target_link_libraries(strider-drive PRIVATE strider::app)
+target_link_options(strider-drive PRIVATE -Wl,--as-needed)

@@ -153,6 +153,7 @@ struct Bench {
   std::optional<DriveTask> drive_task;
   ProfileTask profile;
   Scheduler scheduler;
+  int readback_running = -1, readback_after = -1;  // motor enable read back; -1: not a line
 };
 
 bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core::TimeNs t0,
@@ -220,6 +221,8 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   j.field("estop_presses", b.estop_task.presses);
   j.field("estop_read_failures", b.estop_task.read_failures);
   j.field("estop_edge_hook", b.estop_task.hooked);
+  j.field("motor_enable_readback_running", b.readback_running);
+  j.field("motor_enable_readback_after", b.readback_after);
   j.field("odometry_distance_m", d.odometry_distance);
   j.end_object();
   j.begin_array("estop");
@@ -418,10 +421,17 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
     if (signals.stop_request != nullptr && *signals.stop_request != 0) break;
   }
   b.scheduler.stop();
+  // The motor-enable line as the kernel has it, while the run held it and after releasing it.
+  int readback_running = -1, readback_after = -1;
+  bool level = false;
+  if (b.enable_gpiod && b.enable_gpiod->read_back(level).is_ok()) readback_running = level ? 1 : 0;
   // Leave the drives without torque.
   b.can_task.drives->command({}, hal::DriveRequest::kDisable);
   b.can_task.drives->update(b.clock.now());
   (void)enable->write(false);
+  if (b.enable_gpiod && b.enable_gpiod->read_back(level).is_ok()) readback_after = level ? 1 : 0;
+  b.readback_running = readback_running;
+  b.readback_after = readback_after;
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   const std::string path = out_dir + "/drive_report.json";

@@ -3,11 +3,12 @@
 #   CXX=clang++ cmake -B build/fuzz -DSTRIDER_FUZZ=ON -DSTRIDER_BUILD_BENCH=OFF
 #   cmake --build build/fuzz --target strider_fuzz_canopen && build/fuzz/tests/fuzz/strider_fuzz_canopen
 strider_test(strider_fuzz_replay_canopen SOURCES test_canopen_fuzz_replay.cpp
-  LIBS strider::hal_sim strider::hal_canopen LABELS unit)
+  LIBS strider::hal_sim strider::hal_canopen strider::hal_odrive LABELS unit)
 option(STRIDER_FUZZ "Build libFuzzer targets (clang only)" OFF)
 if(STRIDER_FUZZ)
   add_executable(strider_fuzz_canopen fuzz_canopen.cpp)
   target_compile_options(strider_fuzz_canopen PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(strider_fuzz_canopen PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(strider_fuzz_canopen PRIVATE strider::hal_sim strider::hal_canopen)
+  target_link_libraries(strider_fuzz_canopen PRIVATE strider::hal_sim strider::hal_canopen
+  strider::hal_odrive)
 endif()

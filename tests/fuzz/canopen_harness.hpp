@@ -1,17 +1,20 @@
 #pragma once
-// Fuzz harness for the CANopen stack: bytes become CAN frames (2 bytes id, 1 byte dlc and flags,
-// 8 bytes data) injected onto a bus shared by Strider's master (four drives configured) and a
-// simulated CiA 402 drive, interleaved with their cycles. Whatever arrives, neither may crash,
-// read out of bounds or stop counting; both keep answering.
+// Fuzz harness for the CAN frame decoders: bytes become CAN frames (2 bytes id, 1 byte dlc and
+// flags, 8 bytes data) injected onto a bus shared by Strider's CANopen master (four drives
+// configured), a simulated CiA 402 drive, Strider's ODrive master (two axes) and a simulated
+// ODrive axis, interleaved with their cycles. Whatever arrives, none may crash, read out of
+// bounds or stop counting; all keep answering.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 
 #include "strider/core/arena.hpp"
 #include "strider/hal/canopen/cia402_master.hpp"
+#include "strider/hal/odrive/odrive_master.hpp"
 #include "strider/hal/sim/sim_can.hpp"
 #include "strider/hal/sim/sim_cia402.hpp"
 #include "strider/hal/sim/sim_clock.hpp"
+#include "strider/hal/sim/sim_odrive.hpp"
 
 namespace strider::fuzz {
 
@@ -23,6 +26,9 @@ struct CanopenHarness {
   hal::sim::SimCanBus* injector = net.attach(arena, 4);
   hal::sim::SimCia402Drive drive;
   hal::canopen::Cia402Master master;
+  hal::sim::SimCanBus* odrive_bus = net.attach(arena, 256);
+  hal::sim::SimOdriveAxis axis;
+  hal::odrive::OdriveMaster odrive;
 
   CanopenHarness() {
     hal::sim::SimDriveConfig dc;
@@ -32,6 +38,12 @@ struct CanopenHarness {
     const hal::canopen::DriveSpec specs[] = {
         {1, 1000.0, 1}, {2, 1000.0, 1}, {3, 1000.0, -1}, {4, 1000.0, -1}};
     (void)master.init(*host, specs, hal::canopen::MasterConfig{});
+    hal::sim::SimOdriveConfig oc;
+    oc.node_id = 5;
+    axis.attach(oc, net.attach(arena, 256));
+    axis.power_on(0);
+    const hal::odrive::AxisSpec axes[] = {{5, 3.0, 1}, {6, 3.0, -1}};
+    (void)odrive.init(*odrive_bus, axes, hal::odrive::OdriveConfig{});
   }
 
   void run(const std::uint8_t* data, std::size_t size) {
@@ -48,9 +60,14 @@ struct CanopenHarness {
       size -= 11;
       clock.advance(core::from_ms(1));
       drive.step(clock.now(), 0.001, (f.data[7] & 1) != 0);
+      axis.step(clock.now(), 0.001, (f.data[7] & 2) != 0);
       if (clock.now() % core::from_ms(20) == 0) {
-        master.command(targets, hal::DriveRequest::kEnable);
+        // The request follows the input too, so every request path meets bad frames.
+        const auto request = static_cast<hal::DriveRequest>(f.data[6] % 3);
+        master.command(targets, request);
         master.update(clock.now());
+        odrive.command(targets, request);
+        odrive.update(clock.now());
       }
       hal::CanFrame sink;
       while (injector->receive(sink).is_ok()) {

@@ -12,8 +12,11 @@ namespace strider::fuzz {
 namespace {
 
 std::vector<std::uint8_t> random_stream(core::Rng& rng, std::size_t frames) {
+  // CANopen COB-IDs of the configured drives, and ODrive ids of axes 5 and 6 (heartbeat,
+  // encoder estimates, set state, set input velocity).
   static constexpr std::uint16_t kIds[] = {0x000, 0x080, 0x081, 0x082, 0x181, 0x182, 0x281,
-                                           0x282, 0x581, 0x582, 0x602, 0x701, 0x702, 0x764};
+                                           0x282, 0x581, 0x582, 0x602, 0x701, 0x702, 0x764,
+                                           0x0A1, 0x0A9, 0x0C1, 0x0C9, 0x0A7, 0x0AD};
   std::vector<std::uint8_t> out(frames * 11);
   for (std::size_t i = 0; i < frames; ++i) {
     std::uint8_t* f = out.data() + i * 11;
@@ -53,6 +56,7 @@ TEST(CanopenFuzz, RandomFramesNeitherCrashNorWedgeTheStack) {
     }
     EXPECT_TRUE(answered) << "round " << round;
     EXPECT_GT(h.master.counters().frames_rx, 0U);
+    EXPECT_GT(h.odrive.counters().frames_rx, 0U);
   }
 }
 

@@ -1,0 +1,240 @@
+#!/usr/bin/env python3
+"""Checks what the emulated machine recorded (tests/target/guest.sh): the wire as candump saw
+it, byte for byte, and drive-test's report. Prints one line per check and, last,
+  target tests=N failed=M estop_median_us=... estop_max_us=...
+Exit status 0 when every check passed."""
+import argparse
+import base64
+import gzip
+import json
+import re
+import statistics
+import sys
+
+LINE = re.compile(r"^\((\d+)\.(\d{6})\) (\S+) ([0-9A-Fa-f]+)#(R?)([0-9A-Fa-f]*)")
+
+
+class Checks:
+    def __init__(self, prefix):
+        self.prefix = prefix
+        self.n = 0
+        self.failed = 0
+
+    def check(self, ok, name, detail=""):
+        self.n += 1
+        if not ok:
+            self.failed += 1
+        print(f"{'ok' if ok else 'not ok'} {self.n} - {self.prefix}{name}"
+              + (f": {detail}" if detail and not ok else ""))
+        return ok
+
+
+def blocks(console):
+    out, name, buf = {}, None, []
+    for raw in console.splitlines():
+        line = raw.strip()
+        m = re.match(r"^===BEGIN (\S+)===$", line)
+        if m:
+            name, buf = m.group(1), []
+            continue
+        if name and line == f"===END {name}===":
+            data = "".join(buf)
+            out[name] = gzip.decompress(base64.b64decode(data)).decode() if data else ""
+            name = None
+            continue
+        if name:
+            buf.append(line)
+    return out
+
+
+def frames(log):
+    """(t_us, id, data bytes, rtr) for every frame of a candump -L log."""
+    out = []
+    for line in log.splitlines():
+        m = LINE.match(line)
+        if not m:
+            continue
+        t = int(m.group(1)) * 1_000_000 + int(m.group(2))
+        out.append((t, int(m.group(4), 16), bytes.fromhex(m.group(6)), m.group(5) == "R"))
+    return out
+
+
+def has(fr, cid, data):
+    return any(f[1] == cid and f[2] == data for f in fr)
+
+
+def first(fr, cid, data, after=0):
+    for f in fr:
+        if f[0] >= after and f[1] == cid and f[2] == data:
+            return f[0]
+    return None
+
+
+def intervals(fr, cid, dlc=None):
+    ts = [f[0] for f in fr if f[1] == cid and (dlc is None or len(f[2]) == dlc)]
+    return [b - a for a, b in zip(ts, ts[1:])]
+
+
+def le32(v):
+    return v.to_bytes(4, "little")
+
+
+def check_cia402(c, b, nodes, presses_wanted, gpio):
+    wire1 = frames(b.get("wire1", ""))
+    wire3 = frames(b.get("wire3", ""))
+    c.check(len(wire1) > 1000, "candump recorded the wire", f"{len(wire1)} frames")
+    try:
+        rep = json.loads(b.get("report", ""))
+    except ValueError:
+        rep = None
+    c.check(rep is not None, "drive-test wrote its report")
+    c.check("drive-test exit 0" in b.get("dtlog", ""), "drive-test exited 0",
+            b.get("dtlog", "")[-300:])
+    host = 0x764  # heartbeat of host node 100
+    for n in nodes:
+        # Start-up: reset communication, boot-up, device type read, configuration, start.
+        t_reset = first(wire1, 0x000, bytes([0x82, n]))
+        t_boot = first(wire1, 0x700 + n, b"\x00", after=t_reset or 0)
+        c.check(t_reset is not None and t_boot is not None,
+                f"node {n}: NMT reset communication 000#82{n:02X} answered by boot-up 7{n:02X}#00")
+        dev_rq = bytes([0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0])
+        dev_rp = bytes([0x43, 0x00, 0x10, 0x00]) + le32(0x00020192)
+        c.check(has(wire1, 0x600 + n, dev_rq) and has(wire1, 0x580 + n, dev_rp),
+                f"node {n}: SDO upload 0x1000 (device type) answered 0x00020192 (CiA 402)")
+        sdos = [
+            (bytes([0x2B, 0x17, 0x10, 0x00]) + le32(100), "0x1017 producer heartbeat 100 ms"),
+            (bytes([0x23, 0x16, 0x10, 0x01]) + le32(100 << 16 | 350),
+             "0x1016.1 consumer heartbeat: host 100, 350 ms"),
+            (bytes([0x2F, 0x60, 0x60, 0x00]) + le32(3), "0x6060 mode 3 (profile velocity)"),
+            (bytes([0x23, 0x00, 0x16, 0x01]) + le32(0x60400010), "RPDO1 map 1: controlword"),
+            (bytes([0x23, 0x00, 0x16, 0x02]) + le32(0x60FF0020), "RPDO1 map 2: target velocity"),
+            (bytes([0x23, 0x00, 0x1A, 0x01]) + le32(0x60410010), "TPDO1 map 1: statusword"),
+            (bytes([0x23, 0x00, 0x1A, 0x02]) + le32(0x606C0020), "TPDO1 map 2: velocity actual"),
+            (bytes([0x23, 0x00, 0x14, 0x01]) + le32(0x200 + n), f"RPDO1 COB-ID 0x{0x200 + n:03X}"),
+        ]
+        for req, what in sdos:
+            ack = bytes([0x60]) + req[1:4] + b"\x00\x00\x00\x00"
+            c.check(has(wire1, 0x600 + n, req) and has(wire1, 0x580 + n, ack),
+                    f"node {n}: SDO download {what}, acknowledged")
+        t_start = first(wire1, 0x000, bytes([0x01, n]))
+        c.check(t_start is not None and (t_boot is None or t_start > t_boot),
+                f"node {n}: NMT start 000#01{n:02X} after configuration")
+        c.check(has(wire1, 0x700 + n, b"\x05"), f"node {n}: heartbeat 7{n:02X}#05 (operational)")
+        enabled = [f for f in wire1 if f[1] == 0x200 + n and len(f[2]) == 6 and f[2][:2] == b"\x0f\x00"
+                   and f[2][2:] != b"\x00\x00\x00\x00"]
+        c.check(len(enabled) > 10, f"node {n}: RPDO1 enable operation (0x000F) with a target")
+        tpdo = [f for f in wire1 if f[1] == 0x180 + n and len(f[2]) == 6 and (f[2][0] & 0x6F) == 0x27]
+        c.check(len(tpdo) > 10, f"node {n}: TPDO1 statusword operation enabled")
+    hb = intervals(wire1, host, 1)
+    med = statistics.median(hb) if hb else 0
+    c.check(has(wire1, host, b"\x05") and 70_000 < med < 150_000,
+            "host heartbeat 764#05 every 100 ms", f"median {med} us")
+    sy = intervals(wire1, 0x080, 0)
+    med = statistics.median(sy) if sy else 0
+    c.check(12_000 < med < 30_000, "SYNC 080# (DLC 0) at the 50 Hz control rate",
+            f"median {med} us")
+
+    qs = bytes([0x02, 0x00, 0, 0, 0, 0])
+    latencies = []
+    if rep is not None:
+        offset = rep["realtime_minus_monotonic_ns"]
+        for p in rep.get("estop", []):
+            edge = (p["edge_ns"] + offset) / 1000.0
+            seen = [first(wire1, 0x200 + n, qs, after=edge - 100) for n in nodes]
+            if all(s is not None for s in seen):
+                latencies.append(max(seen) - edge)
+    med_us = statistics.median(latencies) if latencies else None
+    max_us = max(latencies) if latencies else None
+    if presses_wanted > 0:
+        presses = rep["safety"]["estop_presses"] if rep else 0
+        c.check(presses >= presses_wanted, f"{presses_wanted} e-stop presses seen",
+                f"{presses}")
+        c.check(len(latencies) >= 20,
+                "every press: quick stop 20x#0200000000 on all four drives, matched by time",
+                f"{len(latencies)} matched")
+        c.check(med_us is not None and med_us <= 5000,
+                "e-stop edge to the last drive's quick-stop frame: median <= 5 ms",
+                f"median {med_us} us")
+        c.check(rep is not None and rep["safety"]["estop_edge_hook"],
+                "the e-stop runs on the libgpiod edge thread")
+        c.check(rep is not None and rep["safety"]["stops"]["e-stop"] >= presses_wanted,
+                "each press latched a safe stop", json.dumps(rep["safety"]["stops"]) if rep else "")
+    if gpio:
+        c.check(rep is not None and rep["safety"]["motor_enable_readback_running"] == 1
+                and rep["safety"]["motor_enable_readback_after"] == 0,
+                "motor enable (PL061 line 5) set and read back: 1 while running, 0 after",
+                json.dumps(rep["safety"]) if rep else "")
+    if rep is not None:
+        stops = rep["safety"]["stops"]
+        c.check(stops["drive heartbeat lost"] >= 1, "frozen drive process: heartbeat loss stop",
+                json.dumps(stops))
+        c.check(any(f[1] == 0x000 and len(f[2]) == 2 and f[2][0] == 0x02 for f in wire1),
+                "the silent drive ordered out of operational (NMT stop 000#02xx)")
+        sc = rep["socketcan"]
+        c.check(sc["link_down"] >= 2 and sc["reopens"] >= 2,
+                "link down and interface deleted: both noticed, socket reopened",
+                json.dumps(sc))
+        c.check(stops["CAN bus off"] >= 1, "the lost link stopped the robot", json.dumps(stops))
+        co = rep.get("canopen", {})
+        c.check(co.get("sdo_aborts", 1) == 0 and co.get("malformed", 1) == 0,
+                "no SDO aborts, no malformed frames", json.dumps(co))
+        c.check(rep["safety"]["enables"] >= 3, "re-enabled after each stop",
+                str(rep["safety"]["enables"]))
+    moving = [f for f in wire3 if 0x201 <= f[1] <= 0x204 and len(f[2]) == 6 and f[2][:2] == b"\x0f\x00"
+              and f[2][2:] != b"\x00\x00\x00\x00"]
+    c.check(len(moving) > 10, "on the re-created interface the drives are driven again",
+            f"{len(moving)} frames")
+    return med_us, max_us
+
+
+def check_odrive(c, b, nodes):
+    wire = frames(b.get("wire-odrive", ""))
+    try:
+        rep = json.loads(b.get("report-odrive", ""))
+    except ValueError:
+        rep = None
+    c.check(rep is not None and "drive-test exit 0" in b.get("odlog", ""),
+            "odrive: drive-test ran and exited 0", b.get("odlog", "")[-300:])
+    for n in nodes:
+        base = n << 5
+        c.check(has(wire, base | 0x0B, le32(2) + le32(2)),
+                f"odrive node {n}: set_controller_mode velocity / vel ramp "
+                f"{base | 0x0B:03X}#0200000002000000")
+        c.check(has(wire, base | 0x07, le32(8)),
+                f"odrive node {n}: set_axis_state closed loop {base | 0x07:03X}#08000000")
+        hb = [f for f in wire if f[1] == base | 0x01 and len(f[2]) == 8 and f[2][4] == 8]
+        c.check(len(hb) > 5, f"odrive node {n}: heartbeat in closed-loop control")
+        vel = [f for f in wire if f[1] == base | 0x0D and len(f[2]) == 8 and f[2][:4] != b"\x00" * 4]
+        c.check(len(vel) > 10, f"odrive node {n}: set_input_vel with a set point")
+    if rep is not None:
+        c.check(rep["safety"]["stops"]["drive heartbeat lost"] >= 1
+                and rep["safety"]["enables"] >= 2,
+                "odrive: frozen axes are a heartbeat-loss stop, re-enabled after",
+                json.dumps(rep["safety"]))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--console", required=True)
+    ap.add_argument("--arch", required=True)
+    ap.add_argument("--presses", type=int, default=0)
+    ap.add_argument("--scenarios", default="cia402")
+    args = ap.parse_args()
+    with open(args.console, errors="replace") as f:
+        console = f.read()
+    c = Checks(f"{args.arch}: ")
+    c.check("===GUEST-DONE===" in console, "the guest ran to the end",
+            "see " + args.console)
+    b = blocks(console)
+    med = mx = None
+    if "cia402" in args.scenarios.split():
+        med, mx = check_cia402(c, b, [1, 2, 3, 4], args.presses, args.arch == "arm64")
+    if "odrive" in args.scenarios.split():
+        check_odrive(c, b, [0, 1, 2, 3])
+    fmt = (lambda v: "na" if v is None else f"{v:.0f}")
+    print(f"target tests={c.n} failed={c.failed} estop_median_us={fmt(med)} estop_max_us={fmt(mx)}")
+    return 0 if c.failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

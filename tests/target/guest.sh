@@ -1,0 +1,117 @@
+#!/bin/sh
+# Runs inside the emulated machine (busybox initramfs, started by init). Scenarios, each with
+# can-utils' candump recording the wire as an independent peer:
+#   cia402   strider-drive drive-test (the real stack) against strider-drive sim-drives (four
+#            simulated CiA 402 drives, a separate process) on vcan0; on arm64 the host presses
+#            the e-stop (QEMU's power button, PL061 line 3) PRESSES times meanwhile; then the
+#            drives' process is frozen (heartbeat loss), then vcan0 goes down / is deleted and
+#            re-created (link loss, ENODEV)
+#   odrive   the same stack with the ODrive CANSimple protocol (amd64)
+# Results go to the console as gzip + base64 blocks between markers; the host checks them.
+# /etc/target.conf sets ARCH, PRESSES, SCENARIOS.
+. /etc/target.conf
+say() { echo "target-guest: $*"; }
+
+emit() {  # emit NAME FILE
+  echo "===BEGIN $1==="
+  if [ -f "$2" ]; then gzip -c "$2" | base64; fi
+  echo "===END $1==="
+}
+
+for m in $(cat /modules.order); do
+  insmod "/modules/$m" || say "insmod $m failed"
+done
+vcan_up() { ip link add dev vcan0 type vcan && ip link set up vcan0; }
+if ! vcan_up; then
+  say "cannot create vcan0"
+  echo "===SETUP-FAILED vcan0==="
+  exit 1
+fi
+[ -e /dev/gpiochip0 ] && say "gpio: $(ls /dev/gpiochip*)"
+
+run_cia402() {
+  candump -L vcan0 > /tmp/wire1.log 2>/dev/null &
+  dump=$!
+  strider-drive sim-drives --robot /robot.yaml > /tmp/sim.log 2>&1 &
+  sim=$!
+  strider-drive drive-test --robot /robot.yaml --out /tmp/dt --reenable-every 0.5 \
+    --speed 0.2 --period 1.5 > /tmp/dt.log 2>&1 &
+  dt=$!
+  sleep 6  # drives booted, configured and enabled
+  if [ "$PRESSES" -gt 0 ]; then
+    echo "===ESTOP-READY==="
+    # The host presses the button PRESSES times, 1.2 s apart, starting when it reads the line
+    # above (the guest's clock runs at the host's pace).
+    sleep $((PRESSES * 12 / 10 + 3))
+  fi
+  # A drive controller that hangs: its process frozen for 1 s (heartbeats stop).
+  echo "===MARK heartbeat-loss==="
+  kill -STOP $sim
+  sleep 1
+  kill -CONT $sim
+  sleep 5  # lost, reconfigured, re-enabled
+  kill $dump
+  # The link goes down and comes back; then the interface vanishes and is re-created.
+  candump -L vcan0 > /tmp/wire2.log 2>/dev/null &
+  dump=$!
+  sleep 1
+  echo "===MARK link-down==="
+  ip link set vcan0 down
+  sleep 1
+  ip link set vcan0 up
+  sleep 1
+  candump -L vcan0 >> /tmp/wire2.log 2>/dev/null &
+  dump2=$!
+  sleep 4
+  echo "===MARK link-deleted==="
+  kill $dump $dump2 2>/dev/null
+  ip link del vcan0
+  sleep 1
+  vcan_up
+  candump -L vcan0 > /tmp/wire3.log 2>/dev/null &
+  dump=$!
+  sleep 5
+  kill -TERM $dt
+  wait $dt
+  echo "drive-test exit $?" >> /tmp/dt.log
+  kill -TERM $sim
+  wait $sim
+  kill $dump
+  emit wire1 /tmp/wire1.log
+  emit wire2 /tmp/wire2.log
+  emit wire3 /tmp/wire3.log
+  emit report /tmp/dt/drive_report.json
+  emit dtlog /tmp/dt.log
+  emit simlog /tmp/sim.log
+}
+
+run_odrive() {
+  candump -L vcan0 > /tmp/wire-od.log 2>/dev/null &
+  dump=$!
+  strider-drive sim-drives --robot /robot_odrive.yaml > /tmp/sim-od.log 2>&1 &
+  sim=$!
+  strider-drive drive-test --robot /robot_odrive.yaml --out /tmp/od --reenable-every 0.5 \
+    --speed 0.2 --period 1.5 > /tmp/od.log 2>&1 &
+  dt=$!
+  sleep 6
+  echo "===MARK odrive-heartbeat-loss==="
+  kill -STOP $sim
+  sleep 1
+  kill -CONT $sim
+  sleep 5
+  kill -TERM $dt
+  wait $dt
+  echo "drive-test exit $?" >> /tmp/od.log
+  kill -TERM $sim
+  wait $sim
+  kill $dump
+  emit wire-odrive /tmp/wire-od.log
+  emit report-odrive /tmp/od/drive_report.json
+  emit odlog /tmp/od.log
+}
+
+for s in $SCENARIOS; do
+  say "scenario $s"
+  "run_$s"
+done
+echo "===GUEST-DONE==="
