@@ -1,5 +1,6 @@
 #include "drive_test.hpp"
 
+#include <cinttypes>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -259,12 +260,14 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   std::string robot_file, out_dir, iface;
   double duration = 1e6, speed = 0.2, period = 2.0, reenable = -1.0;
   for (int i = 0; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (is_help(a)) {
+    if (is_help(argv[i])) {
       std::fputs(kDriveTestUsage, out);
       return 0;
     }
+  }
+  for (int i = 0; i < argc; i += 2) {  // every option takes a value
+    const std::string_view a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
     if (a == "--robot" && v != nullptr) {
       robot_file = v;
     } else if (a == "--out" && v != nullptr) {
@@ -286,7 +289,6 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
     } else {
       return usage(err, "drive-test", "unknown or incomplete option '" + std::string(a) + "'");
     }
-    ++i;
   }
   if (robot_file.empty() || out_dir.empty()) {
     return usage(err, "drive-test", "--robot ROBOT.yaml and --out DIR are required");
@@ -436,9 +438,9 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   std::filesystem::create_directories(out_dir, ec);
   const std::string path = out_dir + "/drive_report.json";
   if (!write_report(path, b, rc, t0, offset, err)) return 1;
-  std::fprintf(out, "strider drive-test: %llu e-stop presses, %llu enables; report %s\n",
-               static_cast<unsigned long long>(b.estop_task.presses),
-               static_cast<unsigned long long>(d.chain.enables()), path.c_str());
+  std::fprintf(out,
+               "strider drive-test: %" PRIu64 " e-stop presses, %" PRIu64 " enables; report %s\n",
+               b.estop_task.presses, d.chain.enables(), path.c_str());
   b.can.close();
   return 0;
 }
@@ -448,12 +450,14 @@ int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE*
   std::string robot_file, iface;
   double duration = 1e6;
   for (int i = 0; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
-    if (is_help(a)) {
+    if (is_help(argv[i])) {
       std::fputs(kSimDrivesUsage, out);
       return 0;
     }
+  }
+  for (int i = 0; i < argc; i += 2) {  // every option takes a value
+    const std::string_view a = argv[i];
+    const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
     if (a == "--robot" && v != nullptr) {
       robot_file = v;
     } else if (a == "--interface" && v != nullptr) {
@@ -464,7 +468,6 @@ int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE*
     } else {
       return usage(err, "sim-drives", "unknown or incomplete option '" + std::string(a) + "'");
     }
-    ++i;
   }
   if (robot_file.empty()) return usage(err, "sim-drives", "--robot ROBOT.yaml is required");
   RobotConfig rc;
@@ -541,10 +544,10 @@ int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE*
     for (std::size_t i = 0; i < layout.count; ++i) motors[i]->step(now, dt, true);
   }
   const hal::linux_backend::SocketCanCounters c = can->detailed();
-  std::fprintf(out, "strider sim-drives: received %llu frames, sent %llu, send failures %llu\n",
-               static_cast<unsigned long long>(frames),
-               static_cast<unsigned long long>(c.tx_frames),
-               static_cast<unsigned long long>(c.tx_would_block + c.tx_no_buffers + c.tx_errors));
+  std::fprintf(out,
+               "strider sim-drives: received %" PRIu64 " frames, sent %" PRIu64
+               ", send failures %" PRIu64 "\n",
+               frames, c.tx_frames, c.tx_would_block + c.tx_no_buffers + c.tx_errors);
   can->close();
   return 0;
 }

@@ -354,7 +354,7 @@ void DriveTask::run(core::TimeNs now) {
     enable_at_start = false;
     request_enable();
   }
-  const std::uint64_t requests = enable_requests.load(std::memory_order_relaxed);
+  const std::uint64_t requests = enable_requests_.load(std::memory_order_relaxed);
   in.enable_request = requests != enables_seen_;
   enables_seen_ = requests;
 

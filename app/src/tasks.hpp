@@ -299,12 +299,12 @@ struct DriveTask {
   double odometry_distance = 0.0;  // m travelled by the wheels
 
   // An explicit enable (operator, mission step): taken on the next cycle. Any thread.
-  void request_enable() { enable_requests.fetch_add(1, std::memory_order_relaxed); }
+  void request_enable() { enable_requests_.fetch_add(1, std::memory_order_relaxed); }
   void run(core::TimeNs now);
 
  private:
   void integrate_odometry(core::TimeNs now);
-  std::atomic<std::uint64_t> enable_requests{0};
+  std::atomic<std::uint64_t> enable_requests_{0};
   std::uint64_t enables_seen_ = 0;
   core::TimeNs safe_stop_since_ = -1;
   std::uint64_t slip_history_[50] = {};  // the slip counter over the last second of cycles

@@ -315,6 +315,27 @@ TEST(Config, FaultScheduleIsRead) {
   EXPECT_DOUBLE_EQ(m.faults[11].duration, 1.5);
 }
 
+// The drive bench commands: usage errors, and a robot file that does not name real hardware
+// (or hardware this kernel lacks) stops them with the reason, before anything is sent.
+TEST(Cli, DriveTestAndSimDrivesRefuseWhatTheyCannotDrive) {
+  EXPECT_EQ(run_cli({"drive-test", "--help"}).code, 0);
+  EXPECT_EQ(run_cli({"sim-drives", "--help"}).code, 0);
+  EXPECT_EQ(run_cli({"drive-test"}).code, 2);
+  EXPECT_EQ(run_cli({"drive-test", "--robot", "r.yaml", "--out"}).code, 2);
+  EXPECT_EQ(run_cli({"drive-test", "--robot", "r.yaml", "--out", "o", "--speed", "-1"}).code, 2);
+  const std::string sim_robot = std::string(STRIDER_SOURCE_DIR) + "/config/robot/p3at_sim.yaml";
+  const CliResult r = run_cli({"drive-test", "--robot", sim_robot.c_str(), "--out", "/tmp/x"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("robot.can.backend: expected socketcan, got 'sim'"), std::string::npos)
+      << r.err;
+  // A real robot file on a machine without that interface: a run-time failure naming it.
+  const std::string target = std::string(STRIDER_SOURCE_DIR) + "/tests/target/robot_amd64.yaml";
+  const CliResult t = run_cli(
+      {"drive-test", "--robot", target.c_str(), "--out", "/tmp/x", "--interface", "nocan9"});
+  EXPECT_EQ(t.code, 1);
+  EXPECT_NE(t.err.find("CAN interface nocan9: "), std::string::npos) << t.err;
+}
+
 TEST(Cli, UsageErrorsExitWith2AndHelpWith0) {
   EXPECT_EQ(run_cli({}).code, 2);
   EXPECT_EQ(run_cli({"fly"}).code, 2);

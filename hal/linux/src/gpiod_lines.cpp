@@ -106,7 +106,7 @@ void GpiodInput::event_loop() {
   bool settling = false;  // edges were swallowed: check the level when the window closes
   while (running_.load(std::memory_order_relaxed)) {
     if (failed_.load(std::memory_order_relaxed)) {
-      timespec pause{0, 50 * 1000 * 1000};
+      timespec pause{0, 50'000'000};
       nanosleep(&pause, nullptr);
       continue;
     }
