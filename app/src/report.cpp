@@ -222,7 +222,9 @@ void write_drive(JsonWriter& j, const Parts& p) {
     j.field("side", p.drive_task->left[i] ? "left" : "right");
     j.field("phase", hal::axis_phase_name(a.phase));
     if (&m == &p.masters.cia402) {
-      j.field("power_state", hal::canopen::power_state_name(p.masters.cia402.status(i).power));
+      const hal::canopen::DriveStatus& st = p.masters.cia402.status(i);
+      j.field("power_state", hal::canopen::power_state_name(st.power));
+      if (st.last_abort != 0) j.field("last_sdo_abort", hal::canopen::abort_text(st.last_abort));
     }
     j.field("wheel_turns", a.position / (2.0 * M_PI));
     j.field("fault_code", static_cast<std::uint64_t>(a.fault_code));

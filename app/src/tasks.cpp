@@ -359,23 +359,28 @@ void DriveTask::run(core::TimeNs now) {
   enables_seen_ = requests;
 
   const nav::SafetyState before = chain.state();
+  const nav::StopCause soft_before = chain.soft_cause();
   decision = chain.update(now, in);
   if (chain.state() != nav::SafetyState::kSafeStop) safe_stop_since_ = -1;
-  if (chain.changed() && events != nullptr) {
-    const nav::SafetyChain::Transition& t = chain.last();
-    if (t.to == nav::SafetyState::kSafeStop && before != nav::SafetyState::kSafeStop) {
-      events->record(now, EventKind::kSafeStop, nav::stop_cause_name(t.cause));
-    } else if (t.to == nav::SafetyState::kEnabled && before != nav::SafetyState::kEnabled) {
+  const nav::SafetyState after = chain.state();
+  if (events != nullptr && after != before) {
+    if (after == nav::SafetyState::kSafeStop) {
+      events->record(now, EventKind::kSafeStop, nav::stop_cause_name(chain.cause()));
+    } else if (after == nav::SafetyState::kEnabled) {
       events->record(now, EventKind::kMotionEnabled);
-    } else if (t.to == nav::SafetyState::kDisabled && before == nav::SafetyState::kWaiting) {
+    } else if (after == nav::SafetyState::kDisabled && before == nav::SafetyState::kWaiting) {
       events->record(now, EventKind::kDrivesReady);
-    } else if (t.from == t.to && t.cause != nav::StopCause::kNone) {
+    }
+  }
+  const nav::StopCause soft = chain.soft_cause();
+  if (events != nullptr && soft != soft_before) {
+    if (soft != nav::StopCause::kNone) {
       const char* stale = health != nullptr ? health->stop_reason.load() : nullptr;
       events->record(now, EventKind::kSoftStop,
-                     t.cause == nav::StopCause::kSensorStale && stale != nullptr
+                     soft == nav::StopCause::kSensorStale && stale != nullptr
                          ? stale
-                         : nav::stop_cause_name(t.cause));
-    } else if (t.from == t.to) {
+                         : nav::stop_cause_name(soft));
+    } else if (after == nav::SafetyState::kEnabled && before == nav::SafetyState::kEnabled) {
       events->record(now, EventKind::kResume);
     }
   }

@@ -98,7 +98,8 @@ SafetyDecision SafetyChain::update(core::TimeNs now, const SafetyInputs& in) {
   }
   if (soft != soft_) {
     if (soft != StopCause::kNone) ++stops_[static_cast<int>(soft)];
-    last_ = Transition{now, state_, state_, soft};
+    // A state change this cycle is the transition to report (a latched stop ending a soft one).
+    if (!changed_) last_ = Transition{now, state_, state_, soft};
     changed_ = true;
     soft_ = soft;
   }

@@ -180,6 +180,15 @@ def check_cia402(c, b, nodes, presses_wanted, gpio):
                 "no SDO aborts, no malformed frames", json.dumps(co))
         c.check(rep["safety"]["enables"] >= 3, "re-enabled after each stop",
                 str(rep["safety"]["enables"]))
+    if gpio:
+        try:
+            van = json.loads(b.get("report-vanish", ""))
+        except ValueError:
+            van = None
+        c.check(van is not None and van["safety"]["estop_read_failures"] >= 1
+                and van["safety"]["stops"]["e-stop"] >= 1 and van["safety"]["state"] == "safe stop",
+                "GPIO chip unbound under a running robot: the unreadable e-stop stops it",
+                json.dumps(van["safety"]) if van else b.get("vanishlog", "")[-300:])
     moving = [f for f in wire3 if 0x201 <= f[1] <= 0x204 and len(f[2]) == 6 and f[2][:2] == b"\x0f\x00"
               and f[2][2:] != b"\x00\x00\x00\x00"]
     c.check(len(moving) > 10, "on the re-created interface the drives are driven again",

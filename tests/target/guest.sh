@@ -83,6 +83,29 @@ run_cia402() {
   emit report /tmp/dt/drive_report.json
   emit dtlog /tmp/dt.log
   emit simlog /tmp/sim.log
+  if [ "$ARCH" = arm64 ]; then
+    # The GPIO chip vanishes under a running robot (its driver unbound): the e-stop line can no
+    # longer be read, which must count as pressed.
+    strider-drive sim-drives --robot /robot.yaml > /tmp/sim2.log 2>&1 &
+    sim=$!
+    strider-drive drive-test --robot /robot.yaml --out /tmp/vanish --speed 0.2 \
+      > /tmp/vanish.log 2>&1 &
+    dt=$!
+    sleep 5
+    echo "===MARK gpio-unbind==="
+    for d in /sys/bus/amba/drivers/pl061_gpio /sys/bus/platform/drivers/pl061_gpio; do
+      [ -e "$d/9030000.pl061" ] && echo 9030000.pl061 > "$d/unbind"
+    done
+    [ -e /dev/gpiochip0 ] && say "gpiochip0 still there after unbind"
+    sleep 2
+    kill -TERM $dt
+    wait $dt
+    echo "drive-test exit $?" >> /tmp/vanish.log
+    kill -TERM $sim
+    wait $sim
+    emit report-vanish /tmp/vanish/drive_report.json
+    emit vanishlog /tmp/vanish.log
+  fi
 }
 
 run_odrive() {

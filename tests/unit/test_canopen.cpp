@@ -442,6 +442,30 @@ TEST(Cia402Master, BadFramesAreCountedAndIgnored) {
   EXPECT_TRUE(r.master.all_operational(r.clock.now()));
 }
 
+// An EMCY burst (a drive chattering about a warning): every message counted, the last code
+// kept, nothing lost or faulted by it; the statusword alone says whether the drive faulted.
+TEST(Cia402Master, EmcyBurstsAreCountedWithoutDisturbingTheDrives) {
+  Robot r;
+  r.run(2000, 1.0);
+  ASSERT_TRUE(r.master.all_operational(r.clock.now()));
+  SimCanBus* chatter = r.net.attach(r.arena, 4);
+  const std::uint64_t before = r.master.counters().emcy;
+  for (int i = 0; i < 300; ++i) {
+    CanFrame f;
+    f.id = co::kEmcy + 3;
+    f.dlc = 8;
+    co::put_u16(f.data, static_cast<std::uint16_t>(0x4210 + (i % 2)));  // temperature warnings
+    f.data[2] = 0x08;
+    ASSERT_TRUE(chatter->send(f).is_ok());
+    if (i % 100 == 99) r.run(20, 1.0);  // three bursts of 100 frames, one per control cycle
+  }
+  r.run(200, 1.0);
+  EXPECT_EQ(r.master.counters().emcy, before + 300);
+  EXPECT_EQ(r.master.status(2).last_emcy, 0x4211);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+  EXPECT_EQ(r.host->counters().rx_overruns, 0U);
+}
+
 // A drive that drops out of NMT operational (another master, its own error behaviour) is
 // started again.
 TEST(Cia402Master, ADriveThatLeavesOperationalIsStartedAgain) {

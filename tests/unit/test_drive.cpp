@@ -317,11 +317,15 @@ TEST(SafetyChain, CommandTimeoutAndStaleSensorDecelerateAndResumeOnTheirOwn) {
   d = c.update(from_ms(160), in);
   EXPECT_TRUE(d.hold);
   EXPECT_EQ(d.cause, StopCause::kSensorStale);
-  // A latched cause during a soft stop takes over.
+  // A latched cause during a soft stop takes over, and is what the transition names.
   in.drive_fault = true;
   d = c.update(from_ms(180), in);
   EXPECT_EQ(c.state(), SafetyState::kSafeStop);
   EXPECT_EQ(d.request, DriveRequest::kQuickStop);
+  EXPECT_EQ(d.cause, StopCause::kDriveFault);
+  EXPECT_EQ(c.last().to, SafetyState::kSafeStop);
+  EXPECT_EQ(c.last().cause, StopCause::kDriveFault);
+  EXPECT_EQ(c.soft_cause(), StopCause::kNone);
 }
 
 // ---------------------------------------------------------------------------------------------
