@@ -219,7 +219,7 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   j.end_object();
   j.field("enables", d.chain.enables());
   j.field("enables_refused", d.chain.enables_refused());
-  j.field("estop_presses", b.estop_task.presses);
+  j.field("estop_presses", b.estop_task.presses.load());
   j.field("estop_read_failures", b.estop_task.read_failures);
   j.field("estop_edge_hook", b.estop_task.hooked);
   j.field("motor_enable_readback_running", b.readback_running);
@@ -440,7 +440,7 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   if (!write_report(path, b, rc, t0, offset, err)) return 1;
   std::fprintf(out,
                "strider drive-test: %" PRIu64 " e-stop presses, %" PRIu64 " enables; report %s\n",
-               b.estop_task.presses, d.chain.enables(), path.c_str());
+               b.estop_task.presses.load(), d.chain.enables(), path.c_str());
   b.can.close();
   return 0;
 }

@@ -237,7 +237,7 @@ void write_drive(JsonWriter& j, const Parts& p) {
   j.begin_object("safety");
   j.field("state", nav::safety_state_name(d.chain.state()));
   j.field("estop_pressed", p.estop_task.pressed.load());
-  j.field("estop_presses", p.estop_task.presses);
+  j.field("estop_presses", p.estop_task.presses.load());
   j.field("estop_read_failures", p.estop_task.read_failures);
   j.begin_object("stops");
   for (int c = 1; c < nav::kStopCauseCount; ++c) {

@@ -65,7 +65,7 @@ void EstopTask::run(core::TimeNs now) {
   const bool was = pressed.load(std::memory_order_relaxed) && stop_sent_;
   const bool press = (active || pulse) && !was;
   if (press) {
-    ++presses;
+    presses.fetch_add(1, std::memory_order_release);
     last_press = now;
     if (!hooked && read_once.load(std::memory_order_relaxed)) stop_now(pulse ? pulse_stamp : now);
     if (events != nullptr && read_once.load(std::memory_order_relaxed)) {
@@ -318,8 +318,13 @@ void DriveTask::run(core::TimeNs now) {
   const bool line_read = estop == nullptr || estop->read_once.load(std::memory_order_acquire);
   const bool estop_on = estop == nullptr || estop->pressed.load(std::memory_order_relaxed);
 
+  // A press since the last cycle counts even when the line is already released again.
+  const std::uint64_t presses =
+      estop == nullptr ? presses_seen_ : estop->presses.load(std::memory_order_acquire);
+  const bool new_press = presses != presses_seen_;
+  presses_seen_ = presses;
   nav::SafetyInputs in;
-  in.estop = estop_on || !line_read;
+  in.estop = estop_on || !line_read || new_press;
   const hal::CanBusState bs = can->bus->state();
   in.bus_off = bs == hal::CanBusState::kBusOff || bs == hal::CanBusState::kDown;
   in.drives_ready = true;

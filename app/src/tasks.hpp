@@ -76,7 +76,8 @@ struct EstopTask {
   EventLog* events = nullptr;
   std::atomic<bool> pressed{true};     // until the first good read says otherwise
   std::atomic<bool> read_once{false};  // the line has been read (pressed or not) at least once
-  std::uint64_t presses = 0;
+  // Every press, however short: the drive task latches a stop for each new one it sees.
+  std::atomic<std::uint64_t> presses{0};
   std::uint64_t read_failures = 0;
   core::TimeNs last_press = -1;
   bool hooked = false;  // the backend's edge thread calls on_edge()
@@ -306,6 +307,7 @@ struct DriveTask {
   void integrate_odometry(core::TimeNs now);
   std::atomic<std::uint64_t> enable_requests_{0};
   std::uint64_t enables_seen_ = 0;
+  std::uint64_t presses_seen_ = 0;
   core::TimeNs safe_stop_since_ = -1;
   std::uint64_t slip_history_[50] = {};  // the slip counter over the last second of cycles
   std::size_t slip_cursor_ = 0;

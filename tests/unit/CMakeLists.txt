@@ -23,3 +23,7 @@ strider_test(strider_unit_plant SOURCES test_plant.cpp
   LIBS strider::hal_sim strider::hal_canopen strider::nav LABELS unit)
 strider_test(strider_unit_drive SOURCES test_drive.cpp
   LIBS strider::nav strider::hal_sim strider::hal_odrive strider::hal_linux LABELS unit)
+strider_test(strider_unit_drive_task SOURCES test_drive_task.cpp
+  LIBS strider::app strider::hal_sim LABELS unit)
+# The drive's tasks are private to the app; this test reaches them directly.
+target_include_directories(strider_unit_drive_task PRIVATE ${CMAKE_SOURCE_DIR}/app/src)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "strider/hal/canopen/cia402_master.hpp"
@@ -464,6 +465,121 @@ TEST(Cia402Master, EmcyBurstsAreCountedWithoutDisturbingTheDrives) {
   EXPECT_EQ(r.master.status(2).last_emcy, 0x4211);
   EXPECT_TRUE(r.master.all_operational(r.clock.now()));
   EXPECT_EQ(r.host->counters().rx_overruns, 0U);
+}
+
+// A scripted peer for the timeout tests: boots when reset, and answers (or not) as told.
+struct FakeDrive {
+  std::uint8_t node = 7;
+  bool answer_sdo = true;
+  std::uint16_t statusword = 0x0040;  // switch on disabled, whatever it is told
+  void serve(SimCanBus* bus, core::TimeNs now) {
+    CanFrame f;
+    while (bus->receive(f).is_ok()) {
+      if (f.id == co::kNmt && f.data[0] == 0x82 && (f.data[1] == node || f.data[1] == 0)) {
+        (void)bus->send(co::heartbeat_frame(node, co::NmtState::kBootUp));
+      }
+      if (answer_sdo && f.id == co::kSdoRequest + node) {
+        CanFrame r;
+        r.id = co::kSdoResponse + node;
+        r.dlc = 8;
+        std::memcpy(r.data, f.data, 4);
+        r.data[0] =
+            f.data[0] == co::kSdoUploadRequest ? co::kSdoUploadResponse : co::kSdoDownloadResponse;
+        if (f.data[0] == co::kSdoUploadRequest) co::put_u32(r.data + 4, 0x00020192);
+        (void)bus->send(r);
+      }
+      if (f.id == co::kSync) {
+        CanFrame t;
+        t.id = co::kTpdo1 + node;
+        t.dlc = 6;
+        co::put_u16(t.data, statusword);
+        (void)bus->send(t);
+      }
+    }
+    if (now % from_ms(100) == 0)
+      (void)bus->send(co::heartbeat_frame(node, co::NmtState::kOperational));
+  }
+};
+
+struct TimeoutBench {
+  core::Arena arena{"t"};
+  SimClock clock;
+  SimCanNetwork net{clock};
+  SimCanBus* host = net.attach(arena, 512);
+  SimCanBus* peer = net.attach(arena, 512);
+  FakeDrive fake;
+  bool present = true;
+  co::Cia402Master master;
+  TimeoutBench() {
+    const co::DriveSpec spec[] = {{7, 1000.0, 1}};
+    EXPECT_TRUE(master.init(*host, spec, co::MasterConfig{}).is_ok());
+  }
+  void run(int ms) {
+    for (int i = 0; i < ms; ++i) {
+      clock.advance(from_ms(1));
+      if (present) {
+        fake.serve(peer, clock.now());
+      } else {
+        CanFrame f;
+        while (peer->receive(f).is_ok()) {
+        }
+      }
+      if (clock.now() % from_ms(20) == 0) {
+        master.command({}, hal::DriveRequest::kEnable);
+        master.update(clock.now());
+      }
+    }
+  }
+};
+
+// No boot-up within the boot timeout (1 s): failed, then tried again after the pause.
+TEST(Cia402Master, NoBootUpIsAFailureRetriedAfterAPause) {
+  TimeoutBench b;
+  b.present = false;
+  b.run(1100);
+  EXPECT_EQ(b.master.status(0).phase, co::DrivePhase::kFailed);
+  b.present = true;
+  b.run(1500);  // retried: reset again, answered, configured
+  EXPECT_NE(b.master.status(0).phase, co::DrivePhase::kFailed);
+  EXPECT_NE(b.master.status(0).phase, co::DrivePhase::kWaitBoot);
+}
+
+// SDO requests nobody answers: 100 ms each, three retries, then failed with the timeout abort.
+TEST(Cia402Master, UnansweredSdoTimesOutRetriesAndFails) {
+  TimeoutBench b;
+  b.fake.answer_sdo = false;
+  b.run(700);
+  EXPECT_EQ(b.master.status(0).phase, co::DrivePhase::kFailed);
+  EXPECT_EQ(b.master.counters().sdo_timeouts, 4U);  // the first try and three retries
+  EXPECT_EQ(b.master.status(0).last_abort, co::kAbortTimeout);
+}
+
+// A drive that never leaves "switch on disabled": each 500 ms without the transition is counted,
+// the command is kept up, and the drive is never reported ready.
+TEST(Cia402Master, AStuckTransitionIsCountedAndNeverReady) {
+  TimeoutBench b;
+  b.run(600);  // configured and started by now
+  const std::uint64_t t0 = b.master.counters().transition_timeouts;
+  b.run(2000);
+  EXPECT_GE(b.master.counters().transition_timeouts, t0 + 3);
+  EXPECT_LE(b.master.counters().transition_timeouts, t0 + 5);
+  EXPECT_EQ(b.master.status(0).phase, co::DrivePhase::kEnabling);
+  EXPECT_FALSE(b.master.all_ready(b.clock.now(), false));
+}
+
+// Bus-off storms: the bus flapping every 60 ms for two seconds; afterwards all is recovered.
+TEST(Cia402Master, BusOffStormIsSurvived) {
+  Robot r;
+  r.run(2000, 1.0);
+  for (int i = 0; i < 34; ++i) {
+    r.net.set_state(i % 2 == 0 ? CanBusState::kBusOff : CanBusState::kErrorActive);
+    r.run(60, 1.0);
+  }
+  r.net.set_state(CanBusState::kErrorActive);
+  r.run(5000, 1.0);
+  EXPECT_TRUE(r.master.all_operational(r.clock.now()));
+  EXPECT_GT(r.master.counters().tx_failures, 0U);
+  EXPECT_NEAR(r.master.status(0).velocity, 1.0, 0.05);
 }
 
 // A drive that drops out of NMT operational (another master, its own error behaviour) is
