@@ -222,6 +222,8 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   j.field("estop_presses", b.estop_task.presses.load());
   j.field("estop_read_failures", b.estop_task.read_failures);
   j.field("estop_edge_hook", b.estop_task.hooked);
+  j.field("estop_thread_realtime", b.estop_gpiod && b.estop_gpiod->realtime());
+  j.field("can_thread_realtime", b.can.realtime());
   j.field("motor_enable_readback_running", b.readback_running);
   j.field("motor_enable_readback_after", b.readback_after);
   j.field("odometry_distance_m", d.odometry_distance);
@@ -329,6 +331,8 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   cc.interface_name = rc.can.interface_name.c_str();
   cc.filters = {filters, nf};
   cc.rx_capacity = rc.can.rx_queue;
+  // I/O threads above the rate groups (fast 80, control 70): the e-stop's edge thread highest.
+  cc.rt_priority = 75;
   const core::Status cs = b.can.open(b.arena, cc);
   if (!cs.is_ok()) {
     std::fprintf(err, "strider drive-test: CAN interface %s: %s\n", cc.interface_name,
@@ -341,8 +345,10 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   hal::GpioInput* estop = nullptr;
   if (rc.estop.backend == "gpiod") {
     b.estop_gpiod.emplace();
-    const core::Status s = b.estop_gpiod->open(b.arena, line_config(rc.estop),
-                                               core::from_seconds(rc.estop.debounce_s), 64);
+    hal::linux_backend::GpiodLineConfig lc = line_config(rc.estop);
+    lc.rt_priority = 90;
+    const core::Status s =
+        b.estop_gpiod->open(b.arena, lc, core::from_seconds(rc.estop.debounce_s), 64);
     if (!s.is_ok()) {
       std::fprintf(err, "strider drive-test: e-stop line %s:%u: %s\n", rc.estop.chip.c_str(),
                    rc.estop.line, s.message());

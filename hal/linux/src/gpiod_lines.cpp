@@ -59,6 +59,7 @@ core::Status GpiodInput::open(core::Arena& arena, const GpiodLineConfig& config,
   failed_.store(v < 0);
   running_.store(true);
   thread_ = std::thread([this] { event_loop(); });
+  realtime_ = set_fifo(thread_, config.rt_priority);
   return core::Status::ok();
 }
 

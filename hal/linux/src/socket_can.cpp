@@ -5,6 +5,8 @@
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -30,6 +32,13 @@ void sleep_ns(core::TimeNs ns) {
 }
 
 }  // namespace
+
+bool set_fifo(std::thread& t, int priority) {
+  if (priority <= 0) return false;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  return pthread_setschedparam(t.native_handle(), SCHED_FIFO, &sp) == 0;
+}
 
 CanErrorReport decode_error_frame(std::uint32_t id, const std::uint8_t* data) {
   CanErrorReport r;
@@ -138,6 +147,7 @@ core::Status SocketCanBus::open(core::Arena& arena, const SocketCanConfig& confi
   state_.store(CanBusState::kErrorActive);
   running_.store(true);
   thread_ = std::thread([this] { rx_loop(); });
+  realtime_ = set_fifo(thread_, config.rt_priority);
   return core::Status::ok();
 }
 

@@ -14,6 +14,7 @@
 #include "strider/core/arena.hpp"
 #include "strider/core/spsc_ring.hpp"
 #include "strider/hal/gpio.hpp"
+#include "strider/hal/linux/socket_can.hpp"  // set_fifo
 
 struct gpiod_chip;
 struct gpiod_line;
@@ -26,6 +27,7 @@ struct GpiodLineConfig {
   unsigned offset = 0;
   bool active_low = false;
   const char* consumer = "strider";
+  int rt_priority = 0;  // inputs: SCHED_FIFO priority of the edge thread (0: normal scheduling)
 };
 
 struct GpiodInputCounters {
@@ -52,6 +54,8 @@ class GpiodInput final : public GpioInput {
   [[nodiscard]] core::Status read_edge(GpioEdge& edge) override;
   [[nodiscard]] core::Status set_edge_hook(EdgeHook hook, void* context) override;
   [[nodiscard]] GpiodInputCounters counters() const;
+  // Whether the edge thread got the SCHED_FIFO priority asked for (it needs CAP_SYS_NICE).
+  [[nodiscard]] bool realtime() const { return realtime_; }
 
  private:
   void event_loop();
@@ -66,6 +70,7 @@ class GpiodInput final : public GpioInput {
   std::atomic<bool> failed_{false};
   std::atomic<EdgeHook> hook_{nullptr};
   std::atomic<void*> hook_context_{nullptr};
+  bool realtime_ = false;
   bool level_ = false;               // debounced level (event thread)
   core::TimeNs last_accepted_ = -1;  // event thread
   std::atomic<std::uint64_t> edges_{0}, bounces_{0}, ring_full_{0}, read_errors_{0};

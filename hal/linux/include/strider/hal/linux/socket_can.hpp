@@ -45,7 +45,11 @@ struct SocketCanConfig {
   std::size_t rx_capacity = 256;
   core::TimeNs reopen_min = 100 * core::kNsPerMs;  // back-off after a failed reopen
   core::TimeNs reopen_max = 2000 * core::kNsPerMs;
+  int rt_priority = 0;  // SCHED_FIFO priority of the receive thread (0: normal scheduling)
 };
+
+// Gives a backend's I/O thread a SCHED_FIFO priority; false when not asked (0) or not permitted.
+bool set_fifo(std::thread& t, int priority);
 
 struct SocketCanCounters {
   std::uint64_t rx_frames = 0;
@@ -91,6 +95,7 @@ class SocketCanBus final : public CanBus {
   }
   [[nodiscard]] CanErrorCounters counters() const override;
   [[nodiscard]] SocketCanCounters detailed() const;
+  [[nodiscard]] bool realtime() const { return realtime_; }
 
  private:
   [[nodiscard]] int open_socket(const char*& why) const;
@@ -108,6 +113,7 @@ class SocketCanBus final : public CanBus {
   CanFilter filters_[64] = {};
   std::size_t filter_count_ = 0;
   core::TimeNs reopen_min_ = 0, reopen_max_ = 0;
+  bool realtime_ = false;
   std::atomic<int> fd_{-1};
   std::atomic<bool> running_{false};
   std::atomic<bool> link_ok_{false};
