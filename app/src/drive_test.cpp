@@ -433,9 +433,8 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   int readback_running = -1, readback_after = -1;
   bool level = false;
   if (b.enable_gpiod && b.enable_gpiod->read_back(level).is_ok()) readback_running = level ? 1 : 0;
-  // Leave the drives without torque.
-  b.can_task.drives->command({}, hal::DriveRequest::kDisable);
-  b.can_task.drives->update(b.clock.now());
+  // Leave the drives without torque and quiet.
+  b.can_task.drives->release();
   (void)enable->write(false);
   if (b.enable_gpiod && b.enable_gpiod->read_back(level).is_ok()) readback_after = level ? 1 : 0;
   b.readback_running = readback_running;

@@ -193,6 +193,10 @@ def check_cia402(c, b, nodes, presses_wanted, gpio):
               and f[2][2:] != b"\x00\x00\x00\x00"]
     c.check(len(moving) > 10, "on the re-created interface the drives are driven again",
             f"{len(moving)} frames")
+    for n in nodes:
+        off = first(wire3, 0x200 + n, bytes(6))
+        c.check(off is not None and first(wire3, 0x000, bytes([0x80, n]), after=off) is not None,
+                f"node {n}: left without torque (20{n:X}#000000000000) and quiet (000#80{n:02X})")
     return med_us, max_us
 
 

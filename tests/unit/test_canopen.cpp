@@ -582,6 +582,31 @@ TEST(Cia402Master, BusOffStormIsSurvived) {
   EXPECT_NEAR(r.master.status(0).velocity, 1.0, 0.05);
 }
 
+// Leaving: torque off and the drives quiet (NMT pre-operational: no more PDOs).
+TEST(Cia402Master, ReleaseDisablesAndSilencesEveryDrive) {
+  Robot r;
+  r.run(2000, 1.0);
+  ASSERT_TRUE(r.master.all_operational(r.clock.now()));
+  r.master.release();
+  for (int i = 0; i < 100; ++i) {  // the drives alone: nobody drives the master any more
+    r.clock.advance(from_ms(1));
+    for (SimCia402Drive& d : r.drives) d.step(r.clock.now(), 0.001, true);
+  }
+  for (const SimCia402Drive& d : r.drives) {
+    EXPECT_EQ(d.nmt_state(), co::NmtState::kPreOperational);
+    EXPECT_EQ(d.power_state(), co::PowerState::kSwitchOnDisabled);
+  }
+  const std::vector<CanFrame> after = r.record([&] {
+    for (int i = 0; i < 100; ++i) {
+      r.clock.advance(from_ms(1));
+      for (SimCia402Drive& d : r.drives) d.step(r.clock.now(), 0.001, true);
+    }
+  });
+  for (const CanFrame& f : after) {
+    EXPECT_FALSE((f.id & 0x780) == co::kTpdo1 || (f.id & 0x780) == co::kTpdo2) << std::hex << f.id;
+  }
+}
+
 // A drive that drops out of NMT operational (another master, its own error behaviour) is
 // started again.
 TEST(Cia402Master, ADriveThatLeavesOperationalIsStartedAgain) {

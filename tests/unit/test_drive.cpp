@@ -464,6 +464,16 @@ TEST(OdriveMaster, NanEstimatesAndShortFramesAreCountedAndIgnored) {
   EXPECT_TRUE(r.master.all_ready(r.clock.now(), true));
 }
 
+TEST(OdriveMaster, ReleaseLeavesEveryAxisIdle) {
+  OdriveRobot r;
+  r.run(1500, 1.0, DriveRequest::kEnable);
+  ASSERT_EQ(r.axes[0].state(), hal::odrive::AxisState::kClosedLoopControl);
+  r.master.release();
+  r.master_runs = false;
+  r.run(50, 1.0, DriveRequest::kEnable);
+  for (const auto& a : r.axes) EXPECT_EQ(a.state(), hal::odrive::AxisState::kIdle);
+}
+
 TEST(OdriveMaster, EmergencyStopSendsAZeroSetPointToEveryAxis) {
   OdriveRobot r;
   r.run(1500, 1.0, DriveRequest::kEnable);

@@ -8,6 +8,16 @@ namespace strider::hal::canopen {
 namespace {
 constexpr core::TimeNs kRetryPause = core::from_ms(1000);
 constexpr core::TimeNs kFaultResetPause = core::from_ms(500);
+
+// RPDO1 as mapped at start-up: controlword, then target velocity (counts/s).
+CanFrame rpdo1(std::uint8_t node, std::uint16_t controlword, std::int32_t target) {
+  CanFrame f;
+  f.id = kRpdo1 + node;
+  f.dlc = 6;
+  put_u16(f.data, controlword);
+  put_u32(f.data + 2, static_cast<std::uint32_t>(target));
+  return f;
+}
 }  // namespace
 
 core::Status Cia402Master::init(CanBus& bus, std::span<const DriveSpec> drives,
@@ -82,12 +92,19 @@ void Cia402Master::command(std::span<const double> wheel_velocity, DriveRequest 
 
 void Cia402Master::emergency_stop() {
   for (std::size_t i = 0; i < count_; ++i) {
-    CanFrame f;
-    f.id = kRpdo1 + drives_[i].spec.node_id;
-    f.dlc = 6;
-    put_u16(f.data, kCwQuickStop);
-    if (bus_->send(f).is_ok()) counters_.estop_frames.fetch_add(1, std::memory_order_relaxed);
+    if (bus_->send(rpdo1(drives_[i].spec.node_id, kCwQuickStop, 0)).is_ok()) {
+      counters_.estop_frames.fetch_add(1, std::memory_order_relaxed);
+    }
   }
+}
+
+void Cia402Master::release() {
+  for (std::size_t i = 0; i < count_; ++i) {
+    send(rpdo1(drives_[i].spec.node_id, kCwDisableVoltage, 0));
+    send(nmt_frame(NmtCommand::kPreOperational, drives_[i].spec.node_id));
+  }
+  enable_ = false;
+  quick_stop_ = false;
 }
 
 AxisStatus Cia402Master::axis(std::size_t i) const {
@@ -376,16 +393,11 @@ void Cia402Master::advance(Drive& d, core::TimeNs now) {
     st.phase = DrivePhase::kEnabling;
   }
 
-  CanFrame f;
-  f.id = kRpdo1 + d.spec.node_id;
-  f.dlc = 6;
-  put_u16(f.data, cw);
   const double counts = enable_ && actual == PowerState::kOperationEnabled
                             ? d.target * d.spec.counts_per_rad * d.spec.direction
                             : 0.0;
   const double clamped = std::fmax(-2147483647.0, std::fmin(2147483647.0, counts));
-  put_u32(f.data + 2, static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(clamped))));
-  send(f);
+  send(rpdo1(d.spec.node_id, cw, static_cast<std::int32_t>(std::lround(clamped))));
 }
 
 void Cia402Master::update(core::TimeNs now) {

@@ -45,6 +45,14 @@ void OdriveMaster::emergency_stop() {
   }
 }
 
+void OdriveMaster::release() {
+  for (std::size_t i = 0; i < count_; ++i) {
+    send(set_input_vel(axes_[i].spec.node_id, 0.0F, 0.0F));
+    send(set_axis_state(axes_[i].spec.node_id, AxisState::kIdle));
+  }
+  request_ = DriveRequest::kDisable;
+}
+
 std::size_t OdriveMaster::receive_filters(std::span<CanFilter> out) const {
   std::size_t n = 0;
   for (std::size_t i = 0; i < count_ && n < out.size(); ++i) {

@@ -73,6 +73,9 @@ class WheelDrives {
   // The e-stop fast path: sends every axis its stop frame now, from any thread, without
   // touching the state update() owns. The next update() continues the stop.
   virtual void emergency_stop() = 0;
+  // Leaving: every axis without torque and quiet (CiA 402: disable voltage, then NMT
+  // pre-operational, so PDOs stop; ODrive: zero set point, idle). From the control thread.
+  virtual void release() = 0;
 
   [[nodiscard]] virtual std::size_t drive_count() const = 0;
   [[nodiscard]] virtual std::uint32_t node_id(std::size_t i) const = 0;

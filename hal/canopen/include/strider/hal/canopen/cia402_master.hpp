@@ -97,6 +97,7 @@ class Cia402Master final : public WheelDrives {
   void update(core::TimeNs now) override;
   // RPDO1 with the quick-stop controlword to every drive, at once (thread-safe).
   void emergency_stop() override;
+  void release() override;
 
   [[nodiscard]] std::size_t drive_count() const override { return count_; }
   [[nodiscard]] const DriveStatus& status(std::size_t i) const { return drives_[i].status; }

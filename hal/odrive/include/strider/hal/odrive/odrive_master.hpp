@@ -55,6 +55,7 @@ class OdriveMaster final : public WheelDrives {
   void command(std::span<const double> wheel_velocity, DriveRequest request) override;
   void update(core::TimeNs now) override;
   void emergency_stop() override;
+  void release() override;
 
   [[nodiscard]] std::size_t drive_count() const override { return count_; }
   [[nodiscard]] std::uint32_t node_id(std::size_t i) const override {
