@@ -61,6 +61,30 @@ int usage(std::FILE* err, const char* cmd, const std::string& what) {
   return 2;
 }
 
+// Prints the usage when any argument asks for help.
+bool help_asked(int argc, const char* const* argv, const char* usage_text, std::FILE* out) {
+  for (int i = 0; i < argc; ++i) {
+    if (is_help(argv[i])) {
+      std::fputs(usage_text, out);
+      return true;
+    }
+  }
+  return false;
+}
+
+// The robot file, with the interface overridden when given; false after printing the error.
+bool load_robot_file(const char* cmd, const std::string& file, const std::string& iface,
+                     std::FILE* err, RobotConfig& rc) {
+  try {
+    rc = load_robot(file);
+  } catch (const ConfigError& e) {
+    std::fprintf(err, "strider %s: %s\n", cmd, e.what());
+    return false;
+  }
+  if (!iface.empty()) rc.can.interface_name = iface;
+  return true;
+}
+
 bool number(const char* s, double lo, double hi, double& out) {
   if (s == nullptr) return false;
   char* end = nullptr;
@@ -93,41 +117,6 @@ struct ProfileTask {
     }
   }
 };
-
-const char* event_text(EventKind k) {
-  switch (k) {
-    case EventKind::kBusOff:
-      return "can_bus_off";
-    case EventKind::kBusRecovered:
-      return "can_bus_recovered";
-    case EventKind::kDriveLost:
-      return "drive_lost";
-    case EventKind::kDriveFailed:
-      return "drive_failed";
-    case EventKind::kDriveFault:
-      return "drive_fault";
-    case EventKind::kDriveOperational:
-      return "drive_operational";
-    case EventKind::kEstopPressed:
-      return "estop_pressed";
-    case EventKind::kEstopReleased:
-      return "estop_released";
-    case EventKind::kSafeStop:
-      return "safe_stop";
-    case EventKind::kSoftStop:
-      return "soft_stop";
-    case EventKind::kResume:
-      return "resume";
-    case EventKind::kDrivesReady:
-      return "drives_ready";
-    case EventKind::kMotionEnabled:
-      return "motion_enabled";
-    case EventKind::kEnableRefused:
-      return "enable_refused";
-    default:
-      return "other";
-  }
-}
 
 hal::linux_backend::GpiodLineConfig line_config(const GpioLineConfig& g) {
   hal::linux_backend::GpiodLineConfig c;
@@ -210,15 +199,7 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   }
   j.end_array();
   j.begin_object("safety");
-  j.field("state", nav::safety_state_name(d.chain.state()));
-  j.begin_object("stops");
-  for (int k = 1; k < nav::kStopCauseCount; ++k) {
-    const auto cause = static_cast<nav::StopCause>(k);
-    j.field(nav::stop_cause_name(cause), d.chain.stops(cause));
-  }
-  j.end_object();
-  j.field("enables", d.chain.enables());
-  j.field("enables_refused", d.chain.enables_refused());
+  write_chain_counters(j, d.chain);
   j.field("estop_presses", b.estop_task.presses.load());
   j.field("estop_read_failures", b.estop_task.read_failures);
   j.field("estop_edge_hook", b.estop_task.hooked);
@@ -243,7 +224,7 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
     const EventRecord& e = b.events[i];
     j.begin_object();
     j.field("t", core::to_seconds(e.at - t0));
-    j.field("event", event_text(e.kind));
+    j.field("event", event_name(e.kind));
     if (e.subject[0] != '\0') j.field("subject", e.subject);
     if (e.value != 0.0) j.field("value", e.value);
     j.end_object();
@@ -261,12 +242,7 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
                    const CliSignals& signals) {
   std::string robot_file, out_dir, iface;
   double duration = 1e6, speed = 0.2, period = 2.0, reenable = -1.0;
-  for (int i = 0; i < argc; ++i) {
-    if (is_help(argv[i])) {
-      std::fputs(kDriveTestUsage, out);
-      return 0;
-    }
-  }
+  if (help_asked(argc, argv, kDriveTestUsage, out)) return 0;
   for (int i = 0; i < argc; i += 2) {  // every option takes a value
     const std::string_view a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -296,13 +272,7 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
     return usage(err, "drive-test", "--robot ROBOT.yaml and --out DIR are required");
   }
   RobotConfig rc;
-  try {
-    rc = load_robot(robot_file);
-  } catch (const ConfigError& e) {
-    std::fprintf(err, "strider drive-test: %s\n", e.what());
-    return 2;
-  }
-  if (!iface.empty()) rc.can.interface_name = iface;
+  if (!load_robot_file("drive-test", robot_file, iface, err, rc)) return 2;
   if (rc.can.backend != "socketcan") {
     std::fprintf(err, "strider drive-test: %s: robot.can.backend: expected socketcan, got '%s'\n",
                  robot_file.c_str(), rc.can.backend.c_str());
@@ -454,12 +424,7 @@ int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE*
                    const CliSignals& signals) {
   std::string robot_file, iface;
   double duration = 1e6;
-  for (int i = 0; i < argc; ++i) {
-    if (is_help(argv[i])) {
-      std::fputs(kSimDrivesUsage, out);
-      return 0;
-    }
-  }
+  if (help_asked(argc, argv, kSimDrivesUsage, out)) return 0;
   for (int i = 0; i < argc; i += 2) {  // every option takes a value
     const std::string_view a = argv[i];
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -476,13 +441,7 @@ int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE*
   }
   if (robot_file.empty()) return usage(err, "sim-drives", "--robot ROBOT.yaml is required");
   RobotConfig rc;
-  try {
-    rc = load_robot(robot_file);
-  } catch (const ConfigError& e) {
-    std::fprintf(err, "strider sim-drives: %s\n", e.what());
-    return 2;
-  }
-  if (!iface.empty()) rc.can.interface_name = iface;
+  if (!load_robot_file("sim-drives", robot_file, iface, err, rc)) return 2;
   const DriveLayout layout = drive_layout(rc);
   core::Arena arena("sim-drives");
   hal::linux_backend::LinuxClock clock;

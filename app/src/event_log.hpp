@@ -34,6 +34,53 @@ enum class EventKind : std::uint8_t {
   kRouteDone,
 };
 
+// The report's name of an event kind.
+inline const char* event_name(EventKind k) {
+  switch (k) {
+    case EventKind::kSensorStale:
+      return "sensor_stale";
+    case EventKind::kSensorRecovered:
+      return "sensor_recovered";
+    case EventKind::kMalformedScan:
+      return "malformed_scan";
+    case EventKind::kPoseJump:
+      return "pose_jump";
+    case EventKind::kBusOff:
+      return "can_bus_off";
+    case EventKind::kBusRecovered:
+      return "can_bus_recovered";
+    case EventKind::kDriveLost:
+      return "drive_lost";
+    case EventKind::kDriveFailed:
+      return "drive_failed";
+    case EventKind::kDriveOperational:
+      return "drive_operational";
+    case EventKind::kEstopPressed:
+      return "estop_pressed";
+    case EventKind::kEstopReleased:
+      return "estop_released";
+    case EventKind::kDriveFault:
+      return "drive_fault";
+    case EventKind::kSafeStop:
+      return "safe_stop";
+    case EventKind::kSoftStop:
+      return "soft_stop";
+    case EventKind::kResume:
+      return "resume";
+    case EventKind::kDrivesReady:
+      return "drives_ready";
+    case EventKind::kMotionEnabled:
+      return "motion_enabled";
+    case EventKind::kEnableRefused:
+      return "enable_refused";
+    case EventKind::kRobotAtRest:
+      return "robot_at_rest";
+    case EventKind::kRouteDone:
+      return "route_done";
+  }
+  return "?";
+}
+
 struct EventRecord {
   core::TimeNs at = 0;
   EventKind kind = EventKind::kSafeStop;

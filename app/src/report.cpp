@@ -34,52 +34,6 @@ const char* surface_name(hal::sim::Surface k) {
 
 using Parts = Runtime::Parts;
 
-const char* event_name(EventKind k) {
-  switch (k) {
-    case EventKind::kSensorStale:
-      return "sensor_stale";
-    case EventKind::kSensorRecovered:
-      return "sensor_recovered";
-    case EventKind::kMalformedScan:
-      return "malformed_scan";
-    case EventKind::kPoseJump:
-      return "pose_jump";
-    case EventKind::kBusOff:
-      return "can_bus_off";
-    case EventKind::kBusRecovered:
-      return "can_bus_recovered";
-    case EventKind::kDriveLost:
-      return "drive_lost";
-    case EventKind::kDriveFailed:
-      return "drive_failed";
-    case EventKind::kDriveOperational:
-      return "drive_operational";
-    case EventKind::kEstopPressed:
-      return "estop_pressed";
-    case EventKind::kEstopReleased:
-      return "estop_released";
-    case EventKind::kDriveFault:
-      return "drive_fault";
-    case EventKind::kSafeStop:
-      return "safe_stop";
-    case EventKind::kSoftStop:
-      return "soft_stop";
-    case EventKind::kResume:
-      return "resume";
-    case EventKind::kDrivesReady:
-      return "drives_ready";
-    case EventKind::kMotionEnabled:
-      return "motion_enabled";
-    case EventKind::kEnableRefused:
-      return "enable_refused";
-    case EventKind::kRobotAtRest:
-      return "robot_at_rest";
-    case EventKind::kRouteDone:
-      return "route_done";
-  }
-  return "?";
-}
-
 double seconds(const Parts& p, core::TimeNs t) {
   return core::to_seconds(t - p.mission_t0);
 }
@@ -235,18 +189,10 @@ void write_drive(JsonWriter& j, const Parts& p) {
 
   const DriveTask& d = *p.drive_task;
   j.begin_object("safety");
-  j.field("state", nav::safety_state_name(d.chain.state()));
+  write_chain_counters(j, d.chain);
   j.field("estop_pressed", p.estop_task.pressed.load());
   j.field("estop_presses", p.estop_task.presses.load());
   j.field("estop_read_failures", p.estop_task.read_failures);
-  j.begin_object("stops");
-  for (int c = 1; c < nav::kStopCauseCount; ++c) {
-    const auto cause = static_cast<nav::StopCause>(c);
-    j.field(nav::stop_cause_name(cause), d.chain.stops(cause));
-  }
-  j.end_object();
-  j.field("enables", d.chain.enables());
-  j.field("enables_refused", d.chain.enables_refused());
   j.field("drive_stopped_cycles", d.stopped_cycles);
   j.field("motor_enable", p.motor_enable.last_written());
   j.field("pose_jumps", p.nav_task.pose_jumps);

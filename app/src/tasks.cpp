@@ -327,17 +327,15 @@ void DriveTask::run(core::TimeNs now) {
   in.estop = estop_on || !line_read || new_press;
   const hal::CanBusState bs = can->bus->state();
   in.bus_off = bs == hal::CanBusState::kBusOff || bs == hal::CanBusState::kDown;
-  in.drives_ready = true;
   bool stopped = true;
   for (std::size_t i = 0; i < m.drive_count(); ++i) {
     const hal::AxisStatus a = m.axis(i);
     in.heartbeat_lost = in.heartbeat_lost || a.phase == hal::AxisPhase::kLost;
     in.drive_fault =
         in.drive_fault || a.phase == hal::AxisPhase::kFault || a.phase == hal::AxisPhase::kFailed;
-    in.drives_ready = in.drives_ready && a.phase == hal::AxisPhase::kOperational;
     stopped = stopped && std::fabs(a.velocity) < at_rest;
   }
-  in.drives_ready = in.drives_ready && m.all_ready(now, false);
+  in.drives_ready = m.all_ready(now, false);  // every axis operational, feedback fresh
   in.drives_enabled = m.all_ready(now, true);
   if (control_slips != nullptr) {
     const std::uint64_t slips = control_slips->load(std::memory_order_relaxed);

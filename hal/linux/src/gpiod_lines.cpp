@@ -6,6 +6,8 @@
 #include <cstring>
 #include <ctime>
 
+#include "strider/hal/linux/thread_priority.hpp"
+
 namespace strider::hal::linux_backend {
 
 namespace {

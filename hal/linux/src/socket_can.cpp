@@ -5,8 +5,6 @@
 #include <linux/can/raw.h>
 #include <net/if.h>
 #include <poll.h>
-#include <pthread.h>
-#include <sched.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -14,6 +12,8 @@
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+
+#include "strider/hal/linux/thread_priority.hpp"
 
 namespace strider::hal::linux_backend {
 
@@ -32,13 +32,6 @@ void sleep_ns(core::TimeNs ns) {
 }
 
 }  // namespace
-
-bool set_fifo(std::thread& t, int priority) {
-  if (priority <= 0) return false;
-  sched_param sp{};
-  sp.sched_priority = priority;
-  return pthread_setschedparam(t.native_handle(), SCHED_FIFO, &sp) == 0;
-}
 
 CanErrorReport decode_error_frame(std::uint32_t id, const std::uint8_t* data) {
   CanErrorReport r;

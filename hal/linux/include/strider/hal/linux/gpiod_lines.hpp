@@ -14,7 +14,6 @@
 #include "strider/core/arena.hpp"
 #include "strider/core/spsc_ring.hpp"
 #include "strider/hal/gpio.hpp"
-#include "strider/hal/linux/socket_can.hpp"  // set_fifo
 
 struct gpiod_chip;
 struct gpiod_line;

@@ -48,9 +48,6 @@ struct SocketCanConfig {
   int rt_priority = 0;  // SCHED_FIFO priority of the receive thread (0: normal scheduling)
 };
 
-// Gives a backend's I/O thread a SCHED_FIFO priority; false when not asked (0) or not permitted.
-bool set_fifo(std::thread& t, int priority);
-
 struct SocketCanCounters {
   std::uint64_t rx_frames = 0;
   std::uint64_t tx_frames = 0;
