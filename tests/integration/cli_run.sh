@@ -78,6 +78,8 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["mission"]["completed"] is False, r["mission"]
 assert r["scheduler"]["mode"] == "realtime"
-assert 2.0 < r["mission"]["duration_s"] < 20.0, r["mission"]
+# Stopped early: well short of the 30 s asked for. (How much ran before the signal depends on the
+# start-up time under load, e.g. 1.9 s under ASan on 2 busy cores: not asserted.)
+assert 0.0 < r["mission"]["duration_s"] < 20.0, r["mission"]
 PY
 echo "signals ok"
