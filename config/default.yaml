@@ -1,4 +1,4 @@
-# Strider parameters: scheduler threads and the streaming-grid defaults.
+# Strider parameters: scheduler threads, the streaming-grid defaults and navigation.
 # Every key is required; unknown keys are errors. Units: metres, seconds, microseconds (_us).
 scheduler:
   base_tick_us: 5000            # all rate-group periods are multiples of this
@@ -10,6 +10,7 @@ scheduler:
     control:    {priority: 70, cpu: -1}     # 50 Hz: CAN, drive commands
     perception: {priority: 60, cpu: -1}     # 40 Hz: scans, camera, spinning lidar
     slow:       {priority: 40, cpu: -1}     # 10 Hz: health
+    planning:   {priority: 30, cpu: -1}     # 10 Hz: mapping, costmaps, planners
 perception:
   point_ring:                   # the circular point buffer: 3 minutes of a 40 Hz Hokuyo
     seconds: 180
@@ -64,5 +65,73 @@ perception:
     merge_radius: 0.6           # m: a detection this close to a known door is that door
     max_doors: 128              # world-frame list capacity
     max_stairs: 32
+navigation:                     # mapping, costmaps, planners, recovery (docs/navigation.md)
+  mapping:                      # occupancy grid by ray casting (the service-robot thesis)
+    resolution: 0.05            # m per cell; the costmaps share the lattice
+    margin: 2.0                 # m mapped around the world's extent
+    free_thresh: 0.196          # occupancy probability at or below: free (map_server's default)
+    occupied_thresh: 0.65       # at or above: occupied
+    max_range: 12.0             # m: longer rays are cut, their end not counted
+    max_height: 1.8             # m: points above do not touch the 2D map
+    local_counters: true        # count each cell once per sweep, occupied wins
+    use_visit_threshold: true
+    visit_threshold: 5          # visits before a cell is decided
+    height_threshold: true
+    floor_height: 0.08          # m: points below are floor (their cell free)
+    slope_threshold: true
+    slope_max_deg: 15.0         # local plane within this of horizontal: floor
+    smoothing: true             # 3 x 3 Gaussian on both counters
+    canny: true                 # edges of the probability image forced occupied
+    canny_low: 300.0            # Sobel L1 magnitude on the 0..255 probability image
+    canny_high: 600.0
+  costmap:
+    local_size: 8.0             # m, side of the rolling local costmap around the robot
+    inflation_radius: 0.70      # m (Nav2 bringup's 0.70 / 3.0)
+    cost_scaling_factor: 3.0    # 1/m
+    obstacle_min_height: 0.05   # m: hits between these heights mark obstacles
+    obstacle_max_height: 1.6
+    obstacle_range: 4.0         # m: farther hits do not mark the local costmap
+    raytrace_range: 5.0         # m: clearing reaches this far along a ray
+    depth_stride: 8             # RGB-D pixels: every 8th in both directions
+  planner:
+    algorithm: astar            # or dijkstra (NavFn's wavefront costs)
+    allow_unknown: true         # plan through unmapped space (the robot maps as it goes)
+    unknown_cost: 60            # the cost an unknown cell counts as (0..252)
+    neutral_cost: 50.0          # step cost = neutral + cost_factor * cell cost (NavFn)
+    cost_factor: 0.8
+    time_budget: 0.25           # s of host time per plan before it fails
+    replan_period: 2.0          # s between plans while following
+  dwa:
+    sim_time: 1.7               # s
+    v_samples: 20
+    w_samples: 20
+    step_mode: continuous       # fine | coarse | hybrid (switch at 1.5 m) | continuous
+    fine_step: [0.25, 0.2]      # m, rad: near obstacles
+    coarse_step: [0.85, 0.75]   # m, rad: in the open
+    switch_distance: 1.5        # m, hybrid's switch
+    path_scale: 6.0             # per m off the global path
+    goal_scale: 4.0             # per m of path still to go
+    obstacle_scale: 1.0         # per unit of inflation cost along the trajectory (252 = 1)
+    heading_scale: 0.5          # per pi rad between the end heading and the path ahead
+    lookahead: 3.0              # m of the path that guides the local planner
+    rotate_enter: 1.0           # rad of heading error that starts a turn in place
+    rotate_exit: 0.35           # rad that ends it
+    oscillation_reset: 0.25     # m the robot must move before a reversed turn is allowed
+    goal_tolerance: 0.2         # m
+  recovery:
+    progress_distance: 0.4      # m the robot must make within progress_time
+    progress_time: 8.0          # s
+    max_recoveries: 6           # per goal; then the goal is infeasible
+    max_plan_failures: 5        # consecutive failed plans, 1 s apart; then infeasible
+    goal_time_limit: 300.0      # s per goal
+    clear_radius: 2.0           # m of local obstacles forgotten around the robot
+    rotate_angle: 6.283         # rad turned in place at most
+    rotate_time: 15.0           # s
+    backup_distance: 0.3        # m
+    backup_speed: 0.15          # m/s
+    backup_time: 4.0            # s
+  backpressure:                 # the robot slows when chunk processing trails it
+    max_queued_chunks: 2        # chunks queued beyond this: slow down
+    speed_share: 0.5            # of the top speed while perception catches up
 report:
   progress_period: 10.0         # simulated seconds between progress lines

@@ -1,3 +1,7 @@
 strider_module(nav
-  SOURCES src/command_limiter.cpp src/route_follower.cpp src/safety_chain.cpp
+  SOURCES src/command_limiter.cpp src/route_follower.cpp src/safety_chain.cpp src/costmap.cpp
+          src/global_planner.cpp src/dwa.cpp src/navigator.cpp
   PUBLIC_DEPS strider::hal)
+# Per-cell inner loops (inflation, search, trajectory scoring).
+set_source_files_properties(src/costmap.cpp src/global_planner.cpp src/dwa.cpp
+  PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")

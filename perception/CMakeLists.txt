@@ -1,7 +1,8 @@
 strider_module(perception
   SOURCES src/scan_projector.cpp src/depth_summary.cpp src/plane_fit.cpp src/pose_history.cpp
           src/static_grid.cpp src/rolling_grid.cpp src/stream_map.cpp src/structures.cpp
+          src/occupancy_map.cpp
   PUBLIC_DEPS strider::hal)
 # Touch every pixel of every RGB-D frame / every registered point.
 set_source_files_properties(src/depth_summary.cpp src/stream_map.cpp src/rolling_grid.cpp
-  src/scan_projector.cpp src/plane_fit.cpp src/structures.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")
+  src/scan_projector.cpp src/plane_fit.cpp src/structures.cpp src/occupancy_map.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "drive_test.hpp"
+#include "map_cli.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
@@ -30,6 +31,7 @@ constexpr const char* kUsage =
     "  eval        score a run's detections against a world's ground truth\n"
     "  drive-test  the drive stack alone on real SocketCAN / GPIO, wheels off the ground\n"
     "  sim-drives  simulated motor controllers on a real CAN interface (a drive-test peer)\n"
+    "  map         build an occupancy map from a keyframe file (poses + map points)\n"
     "  version     print the version and build\n"
     "\n"
     "`strider <command> --help` describes each command.\n";
@@ -177,13 +179,13 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
     return 1;
   }
   const std::string map = (std::filesystem::path(out_dir) / "map.png").string();
-  if (!runtime.write_map(map, error)) {
+  if (!runtime.write_map(map, error) || !runtime.write_occupancy(out_dir, error)) {
     std::fprintf(err, "strider: %s\n", error.text);
     return 1;
   }
   std::fprintf(out, "strider: ran %.1f s simulated in %.2f s (real-time factor %.1f)%s%s\n",
                summary.sim_time_s, summary.wall_time_s, summary.realtime_factor,
-               summary.route_done ? ", route done" : ", route not finished",
+               summary.route_done ? ", mission done" : ", mission not finished",
                summary.stopped_early ? ", stopped early" : "");
   std::fprintf(out, "strider: report: %s\n", report.c_str());
   std::fprintf(out, "strider: map: %s\n", map.c_str());
@@ -283,6 +285,7 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   if (cmd == "eval") return cmd_eval(argc - 2, argv + 2, out, err);
   if (cmd == "drive-test") return cmd_drive_test(argc - 2, argv + 2, out, err, signals);
   if (cmd == "sim-drives") return cmd_sim_drives(argc - 2, argv + 2, out, err, signals);
+  if (cmd == "map") return cmd_map(argc - 2, argv + 2, out, err);
   std::fprintf(err, "strider: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

@@ -290,6 +290,8 @@ RobotConfig read_robot(const std::string& file) {
     l.max_linear_jerk = b.number("max_jerk", 0.05, 500.0);
     l.max_angular_jerk = b.number("max_yaw_jerk", 0.05, 2000.0);
     l.command_timeout = core::from_seconds(b.number("command_timeout", 0.02, 5.0));
+    rc.base.climbs_stairs =
+        b.has("climbs_stairs") ? b.boolean("climbs_stairs") : (b.mark("climbs_stairs"), false);
     b.finish();
   }
 
@@ -462,6 +464,112 @@ perception::GridExtent read_grid(Reader r, double max_cells) {
   }
   r.finish();
   return g;
+}
+
+void read_navigation(Reader& r, NavigationConfig& n) {
+  {
+    Reader m = r.child("mapping");
+    perception::OccupancyParams& o = n.mapping;
+    o.resolution = m.number("resolution", 0.01, 1.0);
+    n.map_margin = m.number("margin", 0.0, 100.0);
+    o.free_thresh = m.number("free_thresh", 0.0, 1.0);
+    o.occupied_thresh = m.number("occupied_thresh", 0.0, 1.0);
+    if (o.free_thresh >= o.occupied_thresh) {
+      m.fail("free_thresh",
+             "expected a value below occupied_thresh (" + fmt_num(o.occupied_thresh) + ")");
+    }
+    o.max_range = m.number("max_range", 0.5, 200.0);
+    o.max_height = m.number("max_height", 0.1, 10.0);
+    o.local_counters = m.boolean("local_counters");
+    o.use_visit_threshold = m.boolean("use_visit_threshold");
+    o.visit_threshold = static_cast<std::uint32_t>(m.integer("visit_threshold", 1, 1000));
+    o.height_threshold = m.boolean("height_threshold");
+    o.floor_height = m.number("floor_height", 0.0, 1.0);
+    o.slope_threshold = m.boolean("slope_threshold");
+    o.slope_max_deg = m.number("slope_max_deg", 0.0, 45.0);
+    o.smoothing = m.boolean("smoothing");
+    o.canny = m.boolean("canny");
+    o.canny_low = m.number("canny_low", 0.0, 2000.0);
+    o.canny_high = m.number("canny_high", 0.0, 2000.0);
+    if (o.canny_low > o.canny_high) m.fail("canny_low", "expected at most canny_high");
+    m.finish();
+  }
+  {
+    Reader c = r.child("costmap");
+    n.local_size = c.number("local_size", 2.0, 50.0);
+    n.inflation.inflation_radius = c.number("inflation_radius", 0.0, 10.0);
+    n.inflation.cost_scaling_factor = c.number("cost_scaling_factor", 0.01, 100.0);
+    n.obstacle_min_height = c.number("obstacle_min_height", 0.0, 1.0);
+    n.obstacle_max_height = c.number("obstacle_max_height", 0.1, 10.0);
+    n.obstacle_range = c.number("obstacle_range", 0.1, 100.0);
+    n.raytrace_range = c.number("raytrace_range", 0.1, 100.0);
+    n.depth_stride = static_cast<std::uint32_t>(c.integer("depth_stride", 1, 64));
+    c.finish();
+  }
+  {
+    Reader g = r.child("planner");
+    nav::PlannerParams& pp = n.planner;
+    pp.use_astar = g.choice("algorithm", {"astar", "dijkstra"}) == std::string("astar");
+    pp.allow_unknown = g.boolean("allow_unknown");
+    pp.unknown_cost = static_cast<std::uint8_t>(g.integer("unknown_cost", 0, 252));
+    pp.neutral_cost = g.number("neutral_cost", 1.0, 1000.0);
+    pp.cost_factor = g.number("cost_factor", 0.0, 10.0);
+    pp.time_budget_s = g.number("time_budget", 0.001, 10.0);
+    n.navigator.replan_period = g.number("replan_period", 0.1, 600.0);
+    g.finish();
+  }
+  {
+    Reader d = r.child("dwa");
+    nav::DwaParams& dp = n.dwa;
+    dp.sim_time = d.number("sim_time", 0.2, 10.0);
+    dp.v_samples = static_cast<int>(d.integer("v_samples", 2, 200));
+    dp.w_samples = static_cast<int>(d.integer("w_samples", 2, 200));
+    const std::string mode = d.choice("step_mode", {"fine", "coarse", "hybrid", "continuous"});
+    (void)nav::parse_step_mode(mode.c_str(), dp.mode);
+    const auto fine = d.numbers<2>("fine_step", 0.01, 10.0);
+    const auto coarse = d.numbers<2>("coarse_step", 0.01, 10.0);
+    dp.fine_step = fine[0];
+    dp.fine_angle = fine[1];
+    dp.coarse_step = coarse[0];
+    dp.coarse_angle = coarse[1];
+    if (coarse[0] < fine[0] || coarse[1] < fine[1]) {
+      d.fail("coarse_step", "expected a step at least the fine one in both parts");
+    }
+    dp.switch_distance = d.number("switch_distance", 0.0, 20.0);
+    dp.path_scale = d.number("path_scale", 0.0, 100.0);
+    dp.goal_scale = d.number("goal_scale", 0.0, 100.0);
+    dp.obstacle_scale = d.number("obstacle_scale", 0.0, 100.0);
+    dp.heading_scale = d.number("heading_scale", 0.0, 100.0);
+    dp.lookahead = d.number("lookahead", 0.2, 20.0);
+    dp.rotate_enter = d.number("rotate_enter", 0.0, 3.2);
+    dp.rotate_exit = d.number("rotate_exit", 0.0, 3.2);
+    if (dp.rotate_exit > dp.rotate_enter) d.fail("rotate_exit", "expected at most rotate_enter");
+    dp.oscillation_reset = d.number("oscillation_reset", 0.0, 10.0);
+    dp.goal_tolerance = d.number("goal_tolerance", 0.02, 5.0);
+    d.finish();
+  }
+  {
+    Reader v = r.child("recovery");
+    nav::NavigatorParams& np = n.navigator;
+    np.progress_distance = v.number("progress_distance", 0.01, 10.0);
+    np.progress_time = v.number("progress_time", 0.5, 600.0);
+    np.max_recoveries = static_cast<std::uint32_t>(v.integer("max_recoveries", 0, 100));
+    np.max_plan_failures = static_cast<std::uint32_t>(v.integer("max_plan_failures", 1, 100));
+    np.goal_time_limit = v.number("goal_time_limit", 1.0, 1e5);
+    np.recovery.clear_radius = v.number("clear_radius", 0.1, 50.0);
+    np.recovery.rotate_angle = v.number("rotate_angle", 0.1, 20.0);
+    np.recovery.rotate_time = v.number("rotate_time", 0.5, 600.0);
+    np.recovery.backup_distance = v.number("backup_distance", 0.0, 5.0);
+    np.recovery.backup_speed = v.number("backup_speed", 0.01, 2.0);
+    np.recovery.backup_time = v.number("backup_time", 0.5, 600.0);
+    v.finish();
+  }
+  {
+    Reader b = r.child("backpressure");
+    n.backpressure_chunks = static_cast<std::uint32_t>(b.integer("max_queued_chunks", 1, 1000));
+    n.backpressure_speed = b.number("speed_share", 0.05, 1.0);
+    b.finish();
+  }
 }
 
 void read_structures(Reader& r, perception::StructureParams& s) {
@@ -647,6 +755,11 @@ ParamsConfig read_params(const std::string& file) {
       }
     }
     pr.finish();
+  }
+  {
+    Reader nv = top.child("navigation");
+    read_navigation(nv, p.navigation);
+    nv.finish();
   }
   {
     Reader rep = top.child("report");
@@ -862,6 +975,10 @@ WorldConfig load_world(const std::string& path) {
   return read_world(path);
 }
 
+ParamsConfig load_params(const std::string& path) {
+  return read_params(path);
+}
+
 MissionConfig load_mission(const std::string& path, const std::string& world_override) {
   Reader top(load_file(path), path, "");
   Reader m = top.child("mission");
@@ -877,6 +994,23 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
   mc.seed =
       static_cast<std::uint64_t>(m.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
   mc.speed = m.number("speed", 0.01, 5.0);
+  if (m.has("navigate")) {
+    mc.navigate = m.choice("navigate", {"goals", "route"}) == std::string("route")
+                      ? MissionConfig::Navigate::kRoute
+                      : MissionConfig::Navigate::kGoals;
+  } else {
+    m.mark("navigate");
+  }
+  std::vector<std::array<double, 2>> goals;
+  const bool own_goals = m.has("goals");
+  if (own_goals) {
+    const YAML::Node seq = m.sequence("goals", 1, 1000);
+    for (std::size_t i = 0; i < seq.size(); ++i) {
+      goals.push_back(read_xy(m, seq[i], "goals[" + std::to_string(i) + "]"));
+    }
+  } else {
+    m.mark("goals");
+  }
   mc.robot = read_robot(robot);
   if (mc.speed > mc.robot.base.limits.max_linear) {
     m.fail("speed", "expected at most the robot's max_speed (" +
@@ -888,6 +1022,12 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
   m.finish();
   mc.params = read_params(params);
   mc.world = read_world(world);
+  if (own_goals) mc.world.goals = goals;
+  if (mc.navigate == MissionConfig::Navigate::kGoals && mc.world.goals.empty()) {
+    throw ConfigError(world +
+                      ": robot.goals: expected at least one goal (the mission navigates "
+                      "to goals; set mission.navigate: route to follow the route)");
+  }
 
   // The robot must start clear of the world's solids.
   core::Arena arena("config");

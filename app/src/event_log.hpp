@@ -32,6 +32,11 @@ enum class EventKind : std::uint8_t {
   kEnableRefused,  // subject: the cause still present
   kRobotAtRest,    // the true speed fell below 2 cm/s (simulation ground truth)
   kRouteDone,
+  kGoalReached,     // value: goal index
+  kGoalInfeasible,  // subject: why; value: goal index
+  kRecovery,        // subject: the behaviour
+  kSlowedDown,      // value: queued chunks; the robot slows for perception
+  kSpeedRestored,   // perception caught up
 };
 
 // The report's name of an event kind.
@@ -77,6 +82,16 @@ inline const char* event_name(EventKind k) {
       return "robot_at_rest";
     case EventKind::kRouteDone:
       return "route_done";
+    case EventKind::kGoalReached:
+      return "goal_reached";
+    case EventKind::kGoalInfeasible:
+      return "goal_infeasible";
+    case EventKind::kRecovery:
+      return "recovery";
+    case EventKind::kSlowedDown:
+      return "slowed_for_perception";
+    case EventKind::kSpeedRestored:
+      return "speed_restored";
   }
   return "?";
 }

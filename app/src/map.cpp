@@ -91,6 +91,12 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
          cv::Scalar(120, 210, 120), 2);
   }
 
+  // Goal navigation: the last global plan, thin magenta, under the true path.
+  if (p.goals_mode) {
+    std::vector<cv::Point> plan;
+    for (const nav::Waypoint& wp : p.planner.path()) plan.push_back(v.px(wp.x, wp.y));
+    if (plan.size() >= 2) cv::polylines(img, plan, false, cv::Scalar(200, 40, 200), 1, cv::LINE_AA);
+  }
   // The true path, start and goals.
   const auto& traj = p.plant.trajectory();
   std::vector<cv::Point> line;
@@ -98,9 +104,19 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   if (line.size() >= 2) cv::polylines(img, line, false, cv::Scalar(200, 80, 20), 2, cv::LINE_AA);
   const core::Pose2& s0 = config_.world.start;
   cv::circle(img, v.px(s0.x, s0.y), 6, cv::Scalar(40, 160, 40), cv::FILLED, cv::LINE_AA);
-  for (const auto& goal : config_.world.goals) {
+  for (std::size_t i = 0; i < config_.world.goals.size(); ++i) {
+    const auto& goal = config_.world.goals[i];
     const cv::Point c = v.px(goal[0], goal[1]);
     cv::drawMarker(img, c, cv::Scalar(0, 140, 255), cv::MARKER_STAR, 16, 2, cv::LINE_AA);
+    // Outcome: a green ring reached, a red cross infeasible.
+    if (p.goals_mode && i < p.navigator.goal_count()) {
+      const nav::GoalOutcome o = p.navigator.goal(i).outcome;
+      if (o == nav::GoalOutcome::kReached) {
+        cv::circle(img, c, 11, cv::Scalar(40, 170, 40), 2, cv::LINE_AA);
+      } else if (o == nav::GoalOutcome::kInfeasible) {
+        cv::drawMarker(img, c, cv::Scalar(0, 0, 220), cv::MARKER_TILTED_CROSS, 22, 3, cv::LINE_AA);
+      }
+    }
   }
   for (const hal::sim::CollisionEvent& c : p.plant.collision_events()) {
     cv::drawMarker(img, v.px(c.x, c.y), cv::Scalar(0, 0, 0), cv::MARKER_TILTED_CROSS, 14, 2);
@@ -130,8 +146,8 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   cv::putText(img, text, cv::Point(10, base + 26), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   cv::putText(img,
-              "path: blue   doors: red outline (truth), red fill (detected)   recesses: orange   "
-              "stairs: green",
+              "path: blue   plan: magenta   goals: ring reached, cross infeasible   doors: red "
+              "outline (truth), red fill (detected)   recesses: orange   stairs: green",
               cv::Point(std::min(cols - 10, 10 + bar + 70), base + 2), cv::FONT_HERSHEY_SIMPLEX,
               0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   try {

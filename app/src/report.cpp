@@ -6,6 +6,7 @@
 
 #include "drive_report.hpp"
 #include "json_writer.hpp"
+#include "nav_report.hpp"
 #include "runtime_parts.hpp"
 #include "strider/core/log.hpp"
 #include "version.hpp"
@@ -471,6 +472,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.end_object();
 
   write_drive(j, p);
+  write_navigation(j, p, config_);
 
   write_faults(j, p);
   write_events(j, p);

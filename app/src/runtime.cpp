@@ -311,6 +311,8 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   p.nav_task.pose.source = &pose_source;
   p.nav_task.drive = &d;
   p.nav_task.events = &p.events;
+  p.goals_mode = config_.navigate == MissionConfig::Navigate::kGoals;
+  if (p.goals_mode && !init_navigation(rc, wc, pose_source, dev_clock, error)) return false;
 
   // Faults: resolve each target once.
   std::vector<FaultRecord> records;
@@ -376,8 +378,15 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     } else if (n == "lidar_ingest") {
       if (!p.lidar) continue;
       fn = bind_task<LidarTask, &LidarTask::run>(p.lidar_task);
-    } else if (n == "health")
+    } else if (n == "health") {
       fn = bind_task<HealthTask, &HealthTask::run>(p.health_task);
+    } else if (n == "mapping") {
+      if (!p.goals_mode) continue;
+      fn = bind_task<PlanningTask, &PlanningTask::run_mapping>(p.planning_task);
+    } else if (n == "local_plan") {
+      if (!p.goals_mode) continue;
+      fn = bind_task<PlanningTask, &PlanningTask::run_navigation>(p.planning_task);
+    }
     p.tasks[p.task_count++] =
         TaskSpec{row.name,  row.group, core::from_us(row.period_us), core::from_us(row.budget_us),
                  row.order, fn};
@@ -405,6 +414,109 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
                                {p.tasks, p.task_count}, error);
 }
 
+bool Runtime::init_navigation(const RobotConfig& rc, const WorldConfig& wc,
+                              hal::PoseSource& pose_source, const hal::Clock& dev_clock,
+                              ErrorText& error) {
+  (void)dev_clock;
+  Parts& p = *parts_;
+  const NavigationConfig& nc = config_.params.navigation;
+  // The map covers the world with a margin; the costmaps share its lattice.
+  perception::OccupancyParams mp = nc.mapping;
+  mp.origin_x = p.world.min_x() - nc.map_margin;
+  mp.origin_y = p.world.min_y() - nc.map_margin;
+  mp.nx = static_cast<int>(
+      std::ceil((p.world.max_x() - p.world.min_x() + 2 * nc.map_margin) / mp.resolution));
+  mp.ny = static_cast<int>(
+      std::ceil((p.world.max_y() - p.world.min_y() + 2 * nc.map_margin) / mp.resolution));
+  if (!p.mapper.init(p.perception_arena, mp)) {
+    error.set("init: %s: navigation.mapping: the occupancy grid (%d x %d) does not fit",
+              config_.params.file.c_str(), mp.nx, mp.ny);
+    return false;
+  }
+  const double hl = 0.5 * rc.base.length, hw = 0.5 * rc.base.width;
+  nav::CostmapParams gp;
+  gp.resolution = mp.resolution;
+  gp.origin_x = mp.origin_x;
+  gp.origin_y = mp.origin_y;
+  gp.nx = mp.nx;
+  gp.ny = mp.ny;
+  gp.inflation = nc.inflation;
+  gp.inflation.inscribed_radius = std::min(hl, hw);
+  gp.inflation.inflation_radius = std::max(nc.inflation.inflation_radius, std::min(hl, hw));
+  gp.inflation.distance_cap = std::max(gp.inflation.inflation_radius, nc.dwa.switch_distance + 0.1);
+  nav::CostmapParams lp = gp;
+  lp.rolling = true;
+  lp.unknown_is_free = true;
+  lp.nx = lp.ny = static_cast<int>(std::ceil(nc.local_size / mp.resolution));
+  nav::PlannerParams pp = nc.planner;
+  pp.footprint_radius = std::hypot(hl, hw);
+  nav::DwaParams dp = nc.dwa;
+  dp.half_length = hl;
+  dp.half_width = hw;
+  dp.max_speed = config_.speed;
+  dp.max_yaw_rate = std::min(1.0, rc.base.limits.max_angular);
+  dp.accel = rc.base.limits.max_linear_accel;
+  dp.yaw_accel = rc.base.limits.max_angular_accel;
+  dp.period = core::to_seconds(core::from_us(task_row("local_plan").period_us));
+  dp.field_cells =
+      std::min(lp.nx, static_cast<int>(std::ceil(2.0 * (dp.lookahead + 1.0) / mp.resolution)));
+  if (!p.global_costmap.init(p.nav_arena, gp) || !p.local_costmap.init(p.nav_arena, lp) ||
+      !p.planner.init(p.nav_arena, p.global_costmap, pp) || !p.dwa.init(p.nav_arena, dp) ||
+      !p.navigator.init(p.nav_arena, wc.goals.size(), nc.navigator, p.planner, p.dwa)) {
+    error.set("init: %s: navigation: the costmaps and planners do not fit",
+              config_.params.file.c_str());
+    return false;
+  }
+  for (const auto& g : wc.goals) {
+    if (!p.navigator.add_goal(g[0], g[1])) {
+      error.set("init: navigation goals");
+      return false;
+    }
+  }
+  // Two perception cycles of both scanners and a camera frame fit the ring.
+  std::size_t per_cycle = 0;
+  for (std::size_t i = 0; i < p.scan_task.count; ++i) {
+    per_cycle += p.scan_task.slots[i].device->info().steps;
+  }
+  if (rc.rgbd) {
+    per_cycle += (rc.rgbd->width / nc.depth_stride + 1) * (rc.rgbd->height / nc.depth_stride + 1);
+  }
+  if (!p.map_feed.init(p.perception_arena, 8 * per_cycle + 1024)) {
+    error.set("init: map feed ring");
+    return false;
+  }
+  p.scan_task.feed = &p.map_feed;
+  if (rc.rgbd) {
+    p.camera_task.feed = &p.map_feed;
+    p.camera_task.history = &p.pose_history;
+    p.camera_task.mount = rc.rgbd->mount.pose();
+    p.camera_task.depth_stride = nc.depth_stride;
+    p.camera_task.max_range = static_cast<float>(std::min(rc.rgbd->range_max, nc.obstacle_range));
+  }
+  p.chunk_task.out = &p.perception_out;
+  PlanningTask& t = p.planning_task;
+  t.config.obstacle_min_height = static_cast<float>(nc.obstacle_min_height);
+  t.config.obstacle_max_height = static_cast<float>(nc.obstacle_max_height);
+  t.config.obstacle_range = nc.obstacle_range;
+  t.config.raytrace_range = nc.raytrace_range;
+  t.config.climbs_stairs = rc.base.climbs_stairs;
+  t.config.backpressure_chunks = nc.backpressure_chunks;
+  t.config.backpressure_speed = nc.backpressure_speed;
+  t.config.max_samples_per_cycle = 8 * per_cycle + 1024;
+  t.feed = &p.map_feed;
+  t.perception = &p.perception_out;
+  t.mapper = &p.mapper;
+  t.global = &p.global_costmap;
+  t.local = &p.local_costmap;
+  t.navigator = &p.navigator;
+  t.pose_source = &pose_source;
+  t.velocity = &p.drive_task->velocity_out;
+  t.cpu_clock = &p.host_clock;
+  t.events = &p.events;
+  p.nav_task.plan = &t.out;
+  return true;
+}
+
 std::vector<MemoryRow> Runtime::memory_rows() const {
   const Parts& p = *parts_;
   const std::size_t scheduler = sizeof(p.scheduler);
@@ -416,8 +528,10 @@ std::vector<MemoryRow> Runtime::memory_rows() const {
                                  sizeof(p.lidar_task) + sizeof(p.camera_task) + sizeof(p.map) +
                                  sizeof(p.stream) + sizeof(p.pose_history) +
                                  sizeof(p.pose_feed_task) + sizeof(p.chunk_task);
-  const std::size_t nav =
-      p.nav_arena.bytes() + sizeof(p.drive_task) + sizeof(p.nav_task) + sizeof(p.can_task);
+  const std::size_t nav = p.nav_arena.bytes() + sizeof(p.drive_task) + sizeof(p.nav_task) +
+                          sizeof(p.can_task) + sizeof(p.global_costmap) + sizeof(p.local_costmap) +
+                          sizeof(p.planner) + sizeof(p.dwa) + sizeof(p.navigator) +
+                          sizeof(p.planning_task);
   const std::size_t app = p.app_arena.bytes() + sizeof(Parts) -
                           (scheduler + hal - p.hal_arena.bytes()) -
                           (perception - p.perception_arena.bytes()) - (nav - p.nav_arena.bytes());
@@ -472,10 +586,10 @@ namespace {
 
 void write_progress(double sim, double total, double distance, double route, double wall) {
   char line[200];
-  const int len =
-      std::snprintf(line, sizeof line,
-                    "strider: %.1f / %.1f s, %.1f m driven, route %.0f%%, real-time factor %.1f\n",
-                    sim, total, distance, 100.0 * route, wall > 0.0 ? sim / wall : 0.0);
+  const int len = std::snprintf(
+      line, sizeof line,
+      "strider: %.1f / %.1f s, %.1f m driven, progress %.0f%%, real-time factor %.1f\n", sim, total,
+      distance, 100.0 * route, wall > 0.0 ? sim / wall : 0.0);
   if (len > 0) {
     ssize_t w = ::write(STDOUT_FILENO, line, static_cast<std::size_t>(len));
     (void)w;
@@ -509,8 +623,12 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   const core::TimeNs drain_limit =
       core::from_seconds(3.0 + config_.params.streaming.flush_after_still + 5.0);
   core::TimeNs done_at = -1;
+  auto mission_done = [&] {
+    return p.goals_mode ? p.planning_task.done.load(std::memory_order_acquire)
+                        : p.nav_task.follower.done();
+  };
   auto finished = [&](core::TimeNs t) {
-    if (!options.stop_when_done || !p.nav_task.follower.done()) return false;
+    if (!options.stop_when_done || !mission_done()) return false;
     if (done_at < 0) done_at = t;
     const hal::sim::BodyState b = p.body.state();
     const bool at_rest = std::fabs(b.speed) < 0.01 && std::fabs(b.yaw_rate) < 0.02;
@@ -520,8 +638,12 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
     return (settled && p.chunk_task.idle()) || t - done_at > drain_limit;
   };
   auto progress = [&](core::TimeNs sim, core::TimeNs wall) {
-    write_progress(core::to_seconds(sim), options.duration_s, p.plant.distance(),
-                   p.nav_task.follower.progress(), core::to_seconds(wall));
+    const double share =
+        p.goals_mode ? static_cast<double>(p.planning_task.goals_logged) /
+                           static_cast<double>(std::max<std::size_t>(1, p.navigator.goal_count()))
+                     : p.nav_task.follower.progress();
+    write_progress(core::to_seconds(sim), options.duration_s, p.plant.distance(), share,
+                   core::to_seconds(wall));
   };
 
   if (p.realtime) {
@@ -610,7 +732,7 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
     const perception::Stairs& s = p.structures.stairs()[i];
     p.stair_detections.push_back({s.x, s.y, s.yaw, static_cast<double>(s.steps), s.score});
   }
-  summary.route_done = p.nav_task.follower.done();
+  summary.route_done = mission_done();
   summary.wall_time_s = core::to_seconds(p.host_clock.now() - wall0);
   summary.realtime_factor =
       summary.wall_time_s > 0.0 ? summary.sim_time_s / summary.wall_time_s : 0.0;

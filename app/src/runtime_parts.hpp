@@ -7,6 +7,7 @@
 #include "drive_setup.hpp"
 #include "event_log.hpp"
 #include "faults.hpp"
+#include "planning.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
 #include "strider/core/arena.hpp"
@@ -76,6 +77,17 @@ struct Runtime::Parts {
   std::optional<DriveTask> drive_task;
   NavTask nav_task;
   HealthTask health_task;
+  // Goal navigation (the planning group).
+  bool goals_mode = false;
+  perception::OccupancyMapper mapper;
+  nav::Costmap global_costmap;
+  nav::Costmap local_costmap;
+  nav::GlobalPlanner planner;
+  nav::DwaPlanner dwa;
+  nav::Navigator navigator;
+  MapFeed map_feed;
+  PerceptionOut perception_out;
+  PlanningTask planning_task;
 
   Scheduler scheduler;
   RateGroupSpec groups[std::size(kGroupTable)];

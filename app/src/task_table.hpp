@@ -5,7 +5,7 @@
 
 namespace strider::app {
 
-enum GroupId : std::uint8_t { kFast = 0, kControl = 1, kPerception = 2, kSlow = 3 };
+enum GroupId : std::uint8_t { kFast = 0, kControl = 1, kPerception = 2, kSlow = 3, kPlanning = 4 };
 
 struct GroupRow {
   const char* name;
@@ -26,6 +26,7 @@ inline constexpr GroupRow kGroupTable[] = {
   {"control",    20'000},
   {"perception", 25'000},
   {"slow",      100'000},
+  {"planning",  100'000},
 };
 
 // Budgets are the measured worst case on the development machine with margin; the report's
@@ -44,6 +45,8 @@ inline constexpr TaskRow kTaskTable[] = {
   {"lidar_ingest",   kPerception,    100'000,     7'000,     3},
   {"chunking",       kPerception,     25'000,     8'000,     4},
   {"health",         kSlow,          100'000,       200,     0},
+  {"mapping",        kPlanning,      100'000,    20'000,     0},
+  {"local_plan",     kPlanning,      100'000,    40'000,     1},
 };
 // clang-format on
 

@@ -120,6 +120,13 @@ void PoseFeedTask::run(core::TimeNs /*now*/) {
 void ChunkTask::run(core::TimeNs now) {
   if (history->size() == 0) return;
   const core::Pose2 p = history->at(history->newest_stamp());
+  if (out != nullptr) {
+    // Chunks the robot has left behind that wait to be built, plus the one in hand: the
+    // planner's back-pressure input.
+    const std::size_t queued = stream->chunker().due(p.x, p.y) +
+                               (stream->chunk_in_progress() || stage != Stage::kChunking ? 1 : 0);
+    out->queued_chunks.store(static_cast<std::uint32_t>(queued), std::memory_order_relaxed);
+  }
   const core::TimeNs t0 = cpu_clock != nullptr ? cpu_clock->now() : 0;
   auto took = [&] { return cpu_clock != nullptr ? cpu_clock->now() - t0 : 0; };
   switch (stage) {
@@ -127,6 +134,7 @@ void ChunkTask::run(core::TimeNs now) {
       detector->build_histograms(stream->rolling());
       detector->detect();
       structures->update(*detector, now);
+      if (out != nullptr) out->publish(*structures, ++published);
       labeler->enqueue(*structures, stream->static_grid());
       ++detections;
       current.detect_ns = took();
@@ -184,6 +192,9 @@ void ScanTask::run(core::TimeNs now) {
     projector.clear();
     s.points += projector.add_scan(s.device->info(), scan, *history, s.mount, s.sensor_id);
     s.kept_points += keep_points(projector, *stream, map);
+    if (feed != nullptr && !projector.points().empty()) {
+      feed->push(projector, history->at(scan.stamp).to_pose3().apply(s.mount.t));
+    }
   }
 }
 
@@ -238,6 +249,10 @@ void CameraTask::run(core::TimeNs /*now*/) {
   ++frames;
   last_stamp = frame.color_stamp;
   last = perception::summarize_depth(frame, camera->intrinsics());
+  if (feed != nullptr && history != nullptr && history->size() > 0) {
+    const core::Pose3 cam = history->at(frame.depth_stamp).to_pose3().compose(mount);
+    feed->push_depth(frame, camera->intrinsics(), cam, depth_stride, max_range);
+  }
 }
 
 void HealthTask::run(core::TimeNs now) {
@@ -393,6 +408,7 @@ void DriveTask::run(core::TimeNs now) {
   // A quick stop takes the wheels out of the limiter's hands: start again from rest.
   if (decision.request == hal::DriveRequest::kQuickStop) limiter.reset();
   command = limiter.update(now, decision.hold);
+  velocity_out.store(command);
   if (decision.hold || decision.request != hal::DriveRequest::kEnable) ++stopped_cycles;
   const nav::SkidSteer::Wheels w = kinematics.inverse(command);
   double targets[CanTask::kMaxAxes];
@@ -431,6 +447,19 @@ void NavTask::run(core::TimeNs now) {
   }
   previous = est.pose;
   previous_stamp = est.stamp;
+  if (plan != nullptr) {
+    // The planning group's command, passed on only when it is new: a planner that stops
+    // producing lets the limiter's command timeout stop the robot.
+    const PlanCommand c = plan->load();
+    if (c.stamp <= plan_stamp) return;
+    plan_stamp = c.stamp;
+    if (silenced.load(std::memory_order_relaxed)) {
+      ++silenced_cycles;
+    } else {
+      drive->limiter.set_target(c.stop != 0 ? nav::VelocityCommand{} : c.command, now);
+    }
+    return;
+  }
   const nav::VelocityCommand cmd = follower.update(est.pose);
   if (silenced.load(std::memory_order_relaxed)) {
     ++silenced_cycles;

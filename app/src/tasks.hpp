@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "event_log.hpp"
+#include "planning.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/fixed_vector.hpp"
 #include "strider/core/geometry.hpp"
@@ -132,6 +133,8 @@ struct ChunkTask {
   perception::StructureMap* structures = nullptr;
   perception::StructureLabeler* labeler = nullptr;
   const hal::Clock* cpu_clock = nullptr;  // host time, for the per-chunk work figures
+  PerceptionOut* out = nullptr;           // structures and queue length for the planner
+  std::uint32_t published = 0;
   enum class Stage : std::uint8_t { kChunking, kDetect, kLabel };
   Stage stage = Stage::kChunking;
   std::uint64_t detections = 0;  // chunks the detector ran on
@@ -168,6 +171,7 @@ struct ScanTask {
   perception::StreamMap* stream = nullptr;
   perception::ScanProjector projector;
   perception::HitGrid* map = nullptr;
+  MapFeed* feed = nullptr;  // the planning group's mapping input (goal navigation)
   EventLog* events = nullptr;
   std::uint64_t read_errors = 0;
   std::uint64_t no_pose = 0;  // scans before the first pose: nothing to register them with
@@ -207,6 +211,11 @@ struct CameraTask {
   core::FixedVector<std::uint8_t> color;
   core::FixedVector<std::uint16_t> depth;
   perception::DepthSummary last{};
+  MapFeed* feed = nullptr;  // depth points for the maps (goal navigation)
+  const perception::PoseHistory* history = nullptr;
+  core::Pose3 mount{};
+  std::uint32_t depth_stride = 8;
+  float max_range = 10.0F;
   std::uint64_t frames = 0;
   core::TimeNs last_stamp = -1;
 
@@ -297,7 +306,8 @@ struct DriveTask {
   // drives first come up. Every later enable after a safe stop must be asked for.
   bool enable_at_start = true;
   WheelOdometry odometry;
-  double odometry_distance = 0.0;  // m travelled by the wheels
+  double odometry_distance = 0.0;                    // m travelled by the wheels
+  core::SeqLock<nav::VelocityCommand> velocity_out;  // the limiter's output, for the planner
 
   // An explicit enable (operator, mission step): taken on the next cycle. Any thread.
   void request_enable() { enable_requests_.fetch_add(1, std::memory_order_relaxed); }
@@ -329,6 +339,9 @@ struct NavTask {
   std::uint64_t pose_jumps = 0;
   bool done_logged = false;
   std::atomic<bool> silenced{false};  // a fault: commands held back (a hung planner)
+  // Goal navigation: the planning group's command replaces the route follower.
+  const core::SeqLock<PlanCommand>* plan = nullptr;
+  core::TimeNs plan_stamp = -1;
   std::uint64_t silenced_cycles = 0;
 
   void run(core::TimeNs now);

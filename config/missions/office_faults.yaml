@@ -1,6 +1,7 @@
 # The office mission with one of every fault the simulation can inject, and the operator's
 # re-enables after the latched stops; the report lists each with the system's reaction
-# (docs/report.md, docs/drive.md).
+# (docs/report.md, docs/drive.md). It drives the world's fixed route, so the faults meet the
+# robot at the same places every run.
 mission:
   name: office-faults
   robot: ../robot/p3at_sim.yaml
@@ -9,6 +10,7 @@ mission:
   duration: 240
   seed: 7
   speed: 0.3
+  navigate: route
   faults:
     - {kind: sensor_dropout, sensor: coronal_lidar, at: 8.0, duration: 1.5}
     - {kind: nan_ranges, sensor: horizontal_lidar, at: 14.0, duration: 1.0}

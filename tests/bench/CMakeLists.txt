@@ -32,3 +32,12 @@ target_compile_definitions(strider_bench_stream PRIVATE STRIDER_SOURCE_DIR="${PR
 add_executable(strider_bench_structures bench_structures.cpp)
 target_link_libraries(strider_bench_structures PRIVATE strider::app strider::options)
 target_compile_definitions(strider_bench_structures PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Navigation costs (issue 7): plan, inflation, DWA and mapping medians.
+add_executable(strider_bench_nav bench_nav.cpp)
+target_link_libraries(strider_bench_nav PRIVATE strider::nav strider::perception strider::options)
+
+# The thesis' adaptive-planning experiment: step modes across three kinds of environment
+# (the table in docs/navigation.md).
+add_executable(strider_bench_nav_modes bench_nav_modes.cpp)
+target_link_libraries(strider_bench_nav_modes PRIVATE strider::nav strider::options)

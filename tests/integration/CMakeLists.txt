@@ -1,6 +1,13 @@
 strider_test(strider_integration_run SOURCES test_run.cpp
   LIBS strider::app yaml-cpp LABELS integration)
 
+# Closed-loop navigation in every shipped world (several simulated minutes each): host-speed
+# builds only; the sanitized and emulated builds run the default mission's tests instead.
+if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+  strider_test(strider_integration_nav_worlds SOURCES test_nav_worlds.cpp
+    LIBS strider::app yaml-cpp LABELS "integration;nav-worlds")
+endif()
+
 # The zero-allocation test replaces malloc / operator new with counting versions, which
 # AddressSanitizer's own allocator forbids: it runs in every build but the asan one.
 if(NOT STRIDER_SANITIZE)

@@ -12,6 +12,11 @@ rm -rf "$out"; mkdir -p "$out"
 grep -q "report: $out/run/report.json" "$out/run.log"
 grep -q "map: $out/run/map.png" "$out/run.log"
 head -c 8 "$out/run/map.png" | od -An -tx1 | grep -q "89 50 4e 47 0d 0a 1a 0a" || { echo "map.png is not a PNG"; exit 1; }
+# The occupancy map in the map_server format.
+head -c 2 "$out/run/occupancy.pgm" | grep -q P5 || { echo "occupancy.pgm is not a PGM"; exit 1; }
+grep -q '^image: occupancy.pgm$' "$out/run/occupancy.yaml"
+grep -q '^resolution: 0.05$' "$out/run/occupancy.yaml"
+[ -s "$out/run/occupancy.png" ]
 python3 - "$out/run/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
@@ -23,8 +28,11 @@ for t in tasks:
     assert t["runs"] > 0, t
 assert r["memory"]["total_bytes"] > 0
 m = r["mission"]
-assert m["completed"] is False, m  # 3 s is not the route
-assert 0.0 < m["route_progress"] < 1.0 and m["distance_m"] > 0.1, m
+assert m["completed"] is False, m  # 3 s is not the way to the goal
+assert m["distance_m"] > 0.1, m
+n = r["navigation"]
+assert n["mode"] == "goals" and n["goals"][0]["outcome"] == "active", n
+assert n["map"]["file"] == "occupancy.yaml" and n["map"]["sweeps"] > 0, n["map"]
 assert r["world"]["name"] == "office-l"
 assert len(r["trajectory"]) >= 2 and all(len(p) == 3 for p in r["trajectory"])
 assert r["detections"] == {"doors": [], "stairs": []}, r["detections"]

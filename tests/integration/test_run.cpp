@@ -76,7 +76,7 @@ TEST(Run, DefaultMissionReport) {
   EXPECT_EQ(rep["scheduler"]["mode"].as<std::string>(), "lockstep");
   const YAML::Node tasks = rep["scheduler"]["tasks"];
   ASSERT_TRUE(tasks.IsSequence());
-  ASSERT_EQ(tasks.size(), 11U);
+  ASSERT_EQ(tasks.size(), 13U);  // with the planning group's mapping and local_plan
   for (const auto& t : tasks) {
     const std::string name = t["name"].as<std::string>();
     EXPECT_GT(t["runs"].as<std::uint64_t>(), 0U) << name;
@@ -123,9 +123,9 @@ TEST(Run, SameSeedSameRunOtherSeedOtherNoise) {
   EXPECT_NE(dump(a.report["trajectory"]), dump(c.report["trajectory"]));
 }
 
-// The whole default mission: the route is followed to its end without touching anything.
-TEST(Run, OfficeMissionCompletes) {
-  const RunOutput r = run_mission(1, 180.0);
+// The whole fixed-route mission: the route is followed to its end without touching anything.
+TEST(Run, OfficeRouteMissionCompletes) {
+  const RunOutput r = run_mission(1, 180.0, "office_route.yaml");
   const YAML::Node m = r.report["mission"];
   EXPECT_TRUE(m["completed"].as<bool>());
   EXPECT_EQ(m["collisions"].as<int>(), 0);

@@ -27,3 +27,6 @@ strider_test(strider_unit_drive_task SOURCES test_drive_task.cpp
   LIBS strider::app strider::hal_sim LABELS unit)
 # The drive's tasks are private to the app; this test reaches them directly.
 target_include_directories(strider_unit_drive_task PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+strider_test(strider_unit_nav SOURCES test_nav.cpp LIBS strider::nav LABELS unit)
+strider_test(strider_unit_occupancy SOURCES test_occupancy.cpp LIBS strider::app LABELS unit)
+target_include_directories(strider_unit_occupancy PRIVATE ${CMAKE_SOURCE_DIR}/app/src)

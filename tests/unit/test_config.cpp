@@ -150,9 +150,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MissingGroup", "default.yaml",
                 "    slow:       {priority: 40, cpu: -1}     # 10 Hz: health", "",
                 "default.yaml: scheduler.groups.slow: missing key (expected a mapping)"},
-        BadCase{"BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
-                "default.yaml: scheduler.base_tick_us: expected a divisor of every rate-group "
-                "period (fast 5000, control 20000, perception 25000, slow 100000 us), got 3000"},
+        BadCase{
+            "BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
+            "default.yaml: scheduler.base_tick_us: expected a divisor of every rate-group "
+            "period (fast 5000, control 20000, perception 25000, slow 100000, planning 100000 us), "
+            "got 3000"},
         BadCase{"UnknownBackend", "robot/p3at_sim.yaml",
                 "      backend: sim\n      device: /dev/serial",
                 "      backend: hokuyo\n      device: /dev/serial",
@@ -247,9 +249,17 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_TRUE(m.robot.coronal_lidar.has_value());
   EXPECT_EQ(m.robot.drives.left.size(), 2U);
   EXPECT_EQ(m.robot.drives.right.size(), 2U);
-  ASSERT_EQ(m.params.groups.size(), 4U);
+  ASSERT_EQ(m.params.groups.size(), 5U);
   EXPECT_EQ(m.params.groups[0].name, "fast");
   EXPECT_EQ(m.params.groups[3].name, "slow");
+  EXPECT_EQ(m.params.groups[4].name, "planning");
+  // Goal navigation with the documented defaults.
+  EXPECT_EQ(m.navigate, MissionConfig::Navigate::kGoals);
+  EXPECT_EQ(m.params.navigation.dwa.mode, nav::StepMode::kContinuous);
+  EXPECT_TRUE(m.params.navigation.planner.use_astar);
+  EXPECT_TRUE(m.params.navigation.mapping.local_counters);
+  EXPECT_EQ(m.params.navigation.mapping.visit_threshold, 5U);
+  EXPECT_FALSE(m.robot.base.climbs_stairs);
   // The streaming-grid defaults of the paper.
   EXPECT_EQ(m.params.streaming.static_grid.cells(0), 800U);
   EXPECT_EQ(m.params.streaming.static_grid.cells(2), 20U);

@@ -12,6 +12,11 @@
 #include "strider/core/geometry.hpp"
 #include "strider/hal/sim/world_spec.hpp"
 #include "strider/nav/command_limiter.hpp"
+#include "strider/nav/costmap.hpp"
+#include "strider/nav/dwa.hpp"
+#include "strider/nav/global_planner.hpp"
+#include "strider/nav/navigator.hpp"
+#include "strider/perception/occupancy_map.hpp"
 #include "strider/perception/params.hpp"
 #include "strider/perception/structures.hpp"
 
@@ -134,6 +139,7 @@ struct BaseConfig {
   double wheel_radius = 0.11;
   double skid_multiplier = 1.0;
   double length = 0.63, width = 0.50;  // collision footprint, m
+  bool climbs_stairs = false;          // stairs are lethal in the costmap unless true
   nav::VelocityLimits limits{};
 };
 
@@ -160,6 +166,23 @@ struct GroupConfig {
   int cpu = -1;
 };
 
+// navigation: in the parameter file (docs/navigation.md).
+struct NavigationConfig {
+  perception::OccupancyParams mapping{};  // origin and size come from the world at init
+  double map_margin = 2.0;                // m around the world's extent
+  double local_size = 8.0;                // m, side of the rolling local costmap
+  nav::InflationParams inflation{};       // inscribed radius from the footprint
+  double obstacle_min_height = 0.05, obstacle_max_height = 1.6;  // m, what marks obstacles
+  double obstacle_range = 4.0;     // m: hits farther away do not mark the local costmap
+  double raytrace_range = 5.0;     // m: clearing reaches this far along a ray
+  std::uint32_t depth_stride = 8;  // RGB-D: every n-th pixel in both directions feeds the maps
+  nav::PlannerParams planner{};
+  nav::DwaParams dwa{};
+  nav::NavigatorParams navigator{};
+  std::uint32_t backpressure_chunks = 2;  // queued chunks above which the robot slows
+  double backpressure_speed = 0.5;        // share of the top speed while perception trails
+};
+
 struct ParamsConfig {
   std::string file;
   std::int64_t base_tick_us = 5000;
@@ -168,6 +191,7 @@ struct ParamsConfig {
   std::vector<GroupConfig> groups;
   perception::StreamingParams streaming{};
   perception::StructureParams structures{};
+  NavigationConfig navigation{};
   double progress_period_s = 10.0;
 };
 
@@ -207,7 +231,10 @@ struct MissionConfig {
   std::string name;
   double duration_s = 60.0;  // the longest the run may take; it ends when the route is done
   std::uint64_t seed = 1;
-  double speed = 0.3;  // route-following cruise speed, m/s
+  double speed = 0.3;  // cruise speed, m/s (the planner's top speed too)
+  // goals: plan to each of the world's goals (or the mission's own); route: follow the
+  // world's route with the pure-pursuit follower (perception experiments on a fixed path).
+  enum class Navigate : std::uint8_t { kGoals, kRoute } navigate = Navigate::kGoals;
   std::vector<FaultConfig> faults;
   RobotConfig robot;
   ParamsConfig params;
@@ -221,6 +248,9 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
 
 // Loads one robot file alone (strider drive-test, strider sim-drives).
 RobotConfig load_robot(const std::string& path);
+
+// Loads one parameter file alone (strider map).
+ParamsConfig load_params(const std::string& path);
 
 // Loads one world file alone (strider eval).
 WorldConfig load_world(const std::string& path);

@@ -14,6 +14,8 @@
 
 #include "strider/app/config.hpp"
 #include "strider/app/scheduler.hpp"
+#include "strider/hal/clock.hpp"
+#include "strider/hal/pose_source.hpp"
 
 namespace strider::app {
 
@@ -83,10 +85,16 @@ class Runtime {
   [[nodiscard]] std::size_t stairs_found() const;
   // Writes DIR/map.png: the top view of the run (docs/report.md).
   [[nodiscard]] bool write_map(const std::string& path, ErrorText& error) const;
+  // Goal navigation: writes the occupancy map in the map_server format, DIR/occupancy.pgm,
+  // .yaml and .png (nothing in route mode; returns true).
+  [[nodiscard]] bool write_occupancy(const std::string& dir, ErrorText& error) const;
 
   struct Parts;
 
  private:
+  [[nodiscard]] bool init_navigation(const RobotConfig& rc, const WorldConfig& wc,
+                                     hal::PoseSource& pose_source, const hal::Clock& dev_clock,
+                                     ErrorText& error);
   MissionConfig config_;
   std::unique_ptr<Parts> parts_;
 };

@@ -65,6 +65,10 @@ class FixedVector {
     STRIDER_BOUNDS_CHECK(size_ > 0);
     return data_[size_ - 1];
   }
+  const T& back() const {
+    STRIDER_BOUNDS_CHECK(size_ > 0);
+    return data_[size_ - 1];
+  }
 
   [[nodiscard]] std::size_t size() const { return size_; }
   [[nodiscard]] std::size_t capacity() const { return capacity_; }

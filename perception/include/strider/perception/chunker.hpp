@@ -65,6 +65,13 @@ class Chunker {
   }
 
   [[nodiscard]] std::size_t size() const { return size_; }
+  // Chunks already due at (x, y) (the robot is beyond t_min of them) and not yet handed out:
+  // how far chunk processing trails the robot.
+  [[nodiscard]] std::size_t due(double x, double y) const {
+    std::size_t n = 0;
+    while (n < size_ && std::hypot(x - xs_[idx(n)], y - ys_[idx(n)]) > t_min_) ++n;
+    return n;
+  }
   [[nodiscard]] std::uint64_t produced() const { return produced_; }
   [[nodiscard]] std::uint64_t jumps() const { return jumps_; }
 

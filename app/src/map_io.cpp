@@ -1,0 +1,138 @@
+#include "map_io.hpp"
+
+#include "runtime_parts.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace strider::app {
+
+namespace {
+constexpr std::uint8_t kPixOccupied = 0, kPixFree = 254, kPixUnknown = 205;
+}
+
+bool write_map_server(const perception::OccupancyMapper& map, const std::string& dir,
+                      const std::string& base, ErrorText& error) {
+  const int nx = map.nx(), ny = map.ny();
+  cv::Mat img(ny, nx, CV_8UC1);
+  for (int j = 0; j < ny; ++j) {
+    auto* row = img.ptr<std::uint8_t>(ny - 1 - j);  // the image's top row is the map's far y
+    for (int i = 0; i < nx; ++i) {
+      const std::uint8_t t = map.at(i, j);
+      row[i] = t == perception::kMapOccupied ? kPixOccupied
+               : t == perception::kMapFree   ? kPixFree
+                                             : kPixUnknown;
+    }
+  }
+  const std::string pgm = dir + "/" + base + ".pgm";
+  const std::string png = dir + "/" + base + ".png";
+  const std::string yaml = dir + "/" + base + ".yaml";
+  try {
+    if (!cv::imwrite(pgm, img) || !cv::imwrite(png, img)) {
+      error.set("cannot write %s", pgm.c_str());
+      return false;
+    }
+  } catch (const cv::Exception& e) {
+    error.set("cannot write %s: %s", pgm.c_str(), e.what());
+    return false;
+  }
+  std::FILE* f = std::fopen(yaml.c_str(), "w");
+  if (f == nullptr) {
+    error.set("cannot write %s", yaml.c_str());
+    return false;
+  }
+  const perception::OccupancyParams& p = map.params();
+  std::fprintf(f,
+               "image: %s.pgm\nmode: trinary\nresolution: %.6g\norigin: [%.6g, %.6g, 0.0]\n"
+               "negate: 0\noccupied_thresh: %.6g\nfree_thresh: %.6g\n",
+               base.c_str(), p.resolution, p.origin_x, p.origin_y, p.occupied_thresh,
+               p.free_thresh);
+  const bool ok = std::fclose(f) == 0;
+  if (!ok) error.set("cannot write %s", yaml.c_str());
+  return ok;
+}
+
+bool load_map_server(const std::string& yaml_path, LoadedMap& out, ErrorText& error) {
+  YAML::Node y;
+  try {
+    y = YAML::LoadFile(yaml_path);
+  } catch (const YAML::Exception& e) {
+    error.set("%s: %s", yaml_path.c_str(), e.what());
+    return false;
+  }
+  auto number = [&](const char* key, double& v, double lo, double hi) {
+    const YAML::Node n = y[key];
+    if (!n || !n.IsScalar() || !YAML::convert<double>::decode(n, v) || v < lo || v > hi) {
+      error.set("%s: %s: expected a number in [%g, %g]", yaml_path.c_str(), key, lo, hi);
+      return false;
+    }
+    return true;
+  };
+  double negate = 0.0;
+  if (!y.IsMap() || !y["image"] || !y["image"].IsScalar()) {
+    error.set("%s: image: expected the image file name", yaml_path.c_str());
+    return false;
+  }
+  const YAML::Node origin = y["origin"];
+  if (!origin || !origin.IsSequence() || origin.size() != 3) {
+    error.set("%s: origin: expected [x, y, yaw]", yaml_path.c_str());
+    return false;
+  }
+  double yaw = 0.0;
+  if (!YAML::convert<double>::decode(origin[0], out.origin_x) ||
+      !YAML::convert<double>::decode(origin[1], out.origin_y) ||
+      !YAML::convert<double>::decode(origin[2], yaw) || yaw != 0.0) {
+    error.set("%s: origin: expected [x, y, 0] in metres (rotated maps are not supported)",
+              yaml_path.c_str());
+    return false;
+  }
+  if (!number("resolution", out.resolution, 1e-4, 100.0) ||
+      !number("occupied_thresh", out.occupied_thresh, 0.0, 1.0) ||
+      !number("free_thresh", out.free_thresh, 0.0, 1.0)) {
+    return false;
+  }
+  if (y["negate"] && !number("negate", negate, 0.0, 1.0)) return false;
+  if (y["mode"] && y["mode"].as<std::string>("") != "trinary") {
+    error.set("%s: mode: expected trinary", yaml_path.c_str());
+    return false;
+  }
+  std::filesystem::path image = y["image"].Scalar();
+  if (image.is_relative()) image = std::filesystem::path(yaml_path).parent_path() / image;
+  const cv::Mat img = cv::imread(image.string(), cv::IMREAD_GRAYSCALE);
+  if (img.empty()) {
+    error.set("%s: image: cannot read %s", yaml_path.c_str(), image.string().c_str());
+    return false;
+  }
+  out.nx = img.cols;
+  out.ny = img.rows;
+  out.cells.assign(static_cast<std::size_t>(out.nx) * static_cast<std::size_t>(out.ny),
+                   perception::kMapUnknown);
+  for (int r = 0; r < img.rows; ++r) {
+    const auto* row = img.ptr<std::uint8_t>(r);
+    const int j = out.ny - 1 - r;
+    for (int i = 0; i < out.nx; ++i) {
+      const double v = row[i] / 255.0;
+      const double occ = negate != 0.0 ? v : 1.0 - v;
+      std::uint8_t t = perception::kMapUnknown;
+      if (occ > out.occupied_thresh) {
+        t = perception::kMapOccupied;
+      } else if (occ < out.free_thresh) {
+        t = perception::kMapFree;
+      }
+      out.cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(out.nx) +
+                static_cast<std::size_t>(i)] = t;
+    }
+  }
+  return true;
+}
+
+bool Runtime::write_occupancy(const std::string& dir, ErrorText& error) const {
+  if (!parts_->goals_mode) return true;
+  return write_map_server(parts_->mapper, dir, "occupancy", error);
+}
+
+}  // namespace strider::app

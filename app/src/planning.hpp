@@ -1,0 +1,125 @@
+#pragma once
+// The planning rate group: occupancy mapping, the global and local costmaps, and the navigator
+// (global plan, DWA, recovery). It runs on its own low-priority thread; sensor points reach it
+// through a preallocated ring filled by the perception group, the detected structures and the
+// chunk queue through a sequence lock and an atomic, and its velocity command leaves through a
+// sequence lock that the control group's navigate task reads. Nothing here allocates after init.
+#include <atomic>
+#include <cstdint>
+
+#include "event_log.hpp"
+#include "strider/core/arena.hpp"
+#include "strider/core/fixed_vector.hpp"
+#include "strider/core/seqlock.hpp"
+#include "strider/core/spsc_ring.hpp"
+#include "strider/hal/clock.hpp"
+#include "strider/hal/pose_source.hpp"
+#include "strider/hal/rgbd_camera.hpp"
+#include "strider/nav/costmap.hpp"
+#include "strider/nav/navigator.hpp"
+#include "strider/perception/occupancy_map.hpp"
+#include "strider/perception/pose_history.hpp"
+#include "strider/perception/scan_projector.hpp"
+#include "strider/perception/structures.hpp"
+
+namespace strider::app {
+
+// One registered point and the sensor origin it was seen from.
+struct MapSample {
+  float ox, oy, oz;
+  float x, y, z;
+  std::uint8_t sweep_start;  // the first point of a scan / frame: a new sweep
+};
+
+// Points from the perception group to the planning group. Full: the rest of the batch is
+// dropped and counted (the maps catch up from the next scans).
+struct MapFeed {
+  core::SpscRing<MapSample> ring;
+  std::atomic<std::uint64_t> dropped{0};
+  std::atomic<std::uint64_t> pushed{0};
+  [[nodiscard]] bool init(core::Arena& arena, std::size_t capacity) {
+    return ring.init(arena, capacity);
+  }
+  // A projected scan, seen from `origin`.
+  void push(const perception::ScanProjector& projector, const core::Vec3& origin);
+  // A depth frame: every `stride`-th pixel, through the camera pose at the frame's time.
+  void push_depth(const hal::RgbdFrame& frame, const hal::CameraIntrinsics& in,
+                  const core::Pose3& world_from_camera, std::uint32_t stride, float max_range);
+};
+
+// Doors and stairs for the semantic layer, as the perception group last published them.
+struct SemanticItem {
+  float x, y, yaw, length, width;
+  std::uint8_t stairs;  // 1 stairs, 0 a door
+};
+struct SemanticSnapshot {
+  static constexpr std::size_t kMax = 48;
+  std::uint32_t count = 0;
+  std::uint32_t version = 0;
+  SemanticItem items[kMax] = {};
+};
+// What the perception group hands the planning group besides points.
+struct PerceptionOut {
+  core::SeqLock<SemanticSnapshot> semantic;
+  std::atomic<std::uint32_t> queued_chunks{0};
+  void publish(const perception::StructureMap& structures, std::uint32_t version);
+};
+
+// The planner's command for the control group.
+struct PlanCommand {
+  nav::VelocityCommand command{};
+  core::TimeNs stamp = -1;
+  std::uint8_t stop = 1;  // hold the robot (no goal in progress)
+};
+
+struct PlanningConfig {
+  float obstacle_min_height = 0.05F, obstacle_max_height = 1.6F;
+  double obstacle_range = 4.0, raytrace_range = 5.0;
+  bool climbs_stairs = false;
+  std::uint32_t backpressure_chunks = 2;
+  double backpressure_speed = 0.5;
+  std::size_t max_samples_per_cycle = 65536;
+};
+
+// Mapping and costmaps (task "mapping"), then the navigator (task "local_plan").
+struct PlanningTask {
+  PlanningConfig config{};
+  MapFeed* feed = nullptr;
+  PerceptionOut* perception = nullptr;
+  perception::OccupancyMapper* mapper = nullptr;
+  nav::Costmap* global = nullptr;
+  nav::Costmap* local = nullptr;
+  nav::Navigator* navigator = nullptr;
+  hal::PoseSource* pose_source = nullptr;
+  const core::SeqLock<nav::VelocityCommand>* velocity = nullptr;  // the drive's output
+  const hal::Clock* cpu_clock = nullptr;                          // host time: the planner's budget
+  EventLog* events = nullptr;
+  core::SeqLock<PlanCommand> out;
+  std::atomic<bool> done{false};  // every goal settled (reached or infeasible)
+
+  // Counters for the report.
+  std::uint64_t samples = 0;
+  std::uint64_t sweeps = 0;
+  std::uint64_t global_updates = 0;
+  std::uint64_t semantic_updates = 0;
+  std::uint64_t backpressure_events = 0;  // times the robot was slowed
+  core::TimeNs backpressure_time = 0;     // total time slowed
+  std::uint32_t max_queued = 0;
+  bool slowed = false;
+  std::size_t goals_logged = 0;
+
+  void run_mapping(core::TimeNs now);
+  void run_navigation(core::TimeNs now);
+
+ private:
+  void apply_semantic(const SemanticSnapshot& s);
+  void sync_local();
+  hal::PoseEstimate pose_{};
+  bool have_pose_ = false;
+  bool sweep_open_ = false;
+  bool global_changed_ = false;
+  std::uint32_t semantic_version_ = 0;
+  core::TimeNs last_run_ = -1;
+};
+
+}  // namespace strider::app
