@@ -1,7 +1,7 @@
 strider_module(perception
   SOURCES src/scan_projector.cpp src/depth_summary.cpp src/plane_fit.cpp src/pose_history.cpp
           src/static_grid.cpp src/rolling_grid.cpp src/stream_map.cpp src/structures.cpp
-          src/occupancy_map.cpp
+          src/occupancy_map.cpp src/keyframe_file.cpp
   PUBLIC_DEPS strider::hal)
 # Touch every pixel of every RGB-D frame / every registered point.
 set_source_files_properties(src/depth_summary.cpp src/stream_map.cpp src/rolling_grid.cpp

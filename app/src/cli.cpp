@@ -37,19 +37,22 @@ constexpr const char* kUsage =
     "`strider <command> --help` describes each command.\n";
 
 constexpr const char* kRunUsage =
-    "usage: strider run --config MISSION.yaml --out DIR [--world WORLD.yaml]\n"
+    "usage: strider run --config MISSION.yaml --out DIR [--world WORLD.yaml] [--map MAP.yaml]\n"
     "                   [--duration SECONDS] [--seed N] [--realtime] [--quiet]\n"
     "\n"
     "Loads the mission and the robot, parameter and world files it names (every key is\n"
     "validated; a bad file stops start-up with exit code 2), prints the memory table, drives\n"
-    "the simulated robot along the world's route with the static scheduler and writes\n"
-    "DIR/report.json and DIR/map.png (see docs/report.md).\n"
+    "the simulated robot to the world's goals (or along its route, mission.navigate) with the\n"
+    "static scheduler and writes DIR/report.json, DIR/map.png and the occupancy map\n"
+    "DIR/occupancy.pgm / .yaml / .png (see docs/report.md, docs/navigation.md).\n"
     "\n"
     "  --config FILE      mission file, e.g. config/missions/office.yaml\n"
     "  --out DIR          output folder, created if missing\n"
     "  --world FILE       run in this world instead of the mission's (docs/worlds.md)\n"
+    "  --map FILE         a map_server map (e.g. a previous run's occupancy.yaml) as the\n"
+    "                     static layer's prior; cells the robot maps itself replace it\n"
     "  --duration SECONDS simulated time at most (default: the mission's duration); the run\n"
-    "                     ends earlier when the route is done\n"
+    "                     ends earlier when every goal is settled (or the route is done)\n"
     "  --seed N           random seed; the same seed gives a bit-identical run (default: the\n"
     "                     mission's seed)\n"
     "  --realtime         run the rate groups as real-time threads on the host clock\n"
@@ -98,7 +101,7 @@ bool parse_u64(const char* s, std::uint64_t& out) {
 
 int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
             const CliSignals& signals) {
-  std::string config, out_dir, world;
+  std::string config, out_dir, world, map_file;
   double duration = -1.0;
   std::uint64_t seed = 0;
   bool have_seed = false, quiet = false, realtime = false;
@@ -120,6 +123,10 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
       const char* v = value();
       if (v == nullptr) return usage_error(err, "run", "--world needs a file");
       world = v;
+    } else if (a == "--map") {
+      const char* v = value();
+      if (v == nullptr) return usage_error(err, "run", "--map needs a map_server YAML file");
+      map_file = v;
     } else if (a == "--duration") {
       const char* v = value();
       if (v == nullptr || !parse_double(v, duration) || !(duration > 0.0) || duration > 1e6) {
@@ -145,6 +152,7 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   MissionConfig mission;
   try {
     mission = load_mission(config, world);
+    if (!map_file.empty()) mission.map_file = map_file;
   } catch (const ConfigError& e) {
     std::fprintf(err, "strider: config error: %s\n", e.what());
     return 2;

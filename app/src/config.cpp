@@ -1001,6 +1001,11 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
   } else {
     m.mark("navigate");
   }
+  if (m.has("map")) {
+    mc.map_file = resolve(path, m.string("map"));
+  } else {
+    m.mark("map");
+  }
   std::vector<std::array<double, 2>> goals;
   const bool own_goals = m.has("goals");
   if (own_goals) {

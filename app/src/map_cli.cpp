@@ -8,10 +8,10 @@
 #include <sstream>
 #include <string>
 
-#include "keyframes.hpp"
 #include "map_io.hpp"
 #include "strider/app/config.hpp"
 #include "strider/core/arena.hpp"
+#include "strider/perception/keyframe_file.hpp"
 
 namespace strider::app {
 
@@ -108,9 +108,9 @@ int cmd_map(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
   }
   std::stringstream text;
   text << in.rdbuf();
-  KeyframeFile kf;
+  perception::KeyframeFile kf;
   std::string error;
-  if (!parse_keyframes(text.str(), keyframes, kf, error)) {
+  if (!perception::parse_keyframes(text.str(), keyframes, kf, error)) {
     std::fprintf(err, "strider: %s\n", error.c_str());
     return 2;
   }
@@ -122,7 +122,7 @@ int cmd_map(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
     x1 = std::max(x1, x);
     y1 = std::max(y1, y);
   };
-  for (const KeyframeRecord& k : kf.keyframes) {
+  for (const perception::KeyframeRecord& k : kf.keyframes) {
     cover(k.pose.t.x, k.pose.t.y);
     for (const perception::KeyframePoint& q : k.points) {
       const core::Vec3 w = k.pose.apply({q.x, q.y, q.z});
@@ -130,10 +130,10 @@ int cmd_map(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
     }
     // Corrections may move keyframes: cover where they go too.
   }
-  for (const KeyframeFile::Step& s : kf.steps) {
+  for (const perception::KeyframeFile::Step& s : kf.steps) {
     for (const perception::KeyframePose& c : s.corrections) cover(c.pose.t.x, c.pose.t.y);
   }
-  const double margin = 1.0 + p.max_range * 0.0;
+  const double margin = 1.0;  // m around what the keyframes see
   p.origin_x = std::floor((x0 - margin) / p.resolution) * p.resolution;
   p.origin_y = std::floor((y0 - margin) / p.resolution) * p.resolution;
   p.nx = static_cast<int>(std::ceil((x1 + margin - p.origin_x) / p.resolution));
@@ -151,7 +151,7 @@ int cmd_map(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
     std::fprintf(err, "strider: cannot allocate a %d x %d map\n", p.nx, p.ny);
     return 1;
   }
-  for (const KeyframeFile::Step& s : kf.steps) {
+  for (const perception::KeyframeFile::Step& s : kf.steps) {
     if (s.is_batch) {
       if (!mapper.correct_keyframes(s.corrections.data(), s.corrections.size())) {
         std::fprintf(err, "strider: %s: a correction names an unknown keyframe\n",
@@ -160,7 +160,7 @@ int cmd_map(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
       }
       continue;
     }
-    const KeyframeRecord& k = kf.keyframes[s.keyframe];
+    const perception::KeyframeRecord& k = kf.keyframes[s.keyframe];
     if (!mapper.add_keyframe(k.id, k.pose, k.points.data(), k.points.size())) {
       std::fprintf(err, "strider: keyframe store full\n");
       return 1;

@@ -161,6 +161,8 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
   j.begin_object("map");
   const perception::OccupancyMapper& m = p.mapper;
   j.field("file", "occupancy.yaml");
+  j.field("prior", config.map_file);
+  j.field("prior_cells", t.prior_cells);
   j.field("resolution", m.params().resolution);
   j.field("width", m.nx());
   j.field("height", m.ny());

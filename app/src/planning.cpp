@@ -111,7 +111,7 @@ void PlanningTask::sync_local() {
   for (int gy = w.y0; gy < w.y1; ++gy) {
     for (int gx = w.x0; gx < w.x1; ++gx) {
       const bool in_map = gx >= 0 && gy >= 0 && gx < mapper->nx() && gy < mapper->ny();
-      const std::uint8_t t = in_map ? mapper->at(gx, gy) : perception::kMapUnknown;
+      const std::uint8_t t = in_map ? ternary(gx, gy) : perception::kMapUnknown;
       local->set_static(gx, gy, t == perception::kMapOccupied ? nav::kCostLethal : nav::kCostFree);
       local->set_semantic(gx, gy, global->semantic_value(gx, gy));
     }
@@ -164,7 +164,7 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
   const perception::OccupancyMapper::Box b = mapper->compute();
   for (int j = b.y0; j < b.y1; ++j) {
     for (int i = b.x0; i < b.x1; ++i) {
-      const std::uint8_t t = mapper->at(i, j);
+      const std::uint8_t t = ternary(i, j);
       global->set_static(i, j,
                          t == perception::kMapOccupied ? nav::kCostLethal
                          : t == perception::kMapFree   ? nav::kCostFree

@@ -94,6 +94,9 @@ struct PlanningTask {
   const core::SeqLock<nav::VelocityCommand>* velocity = nullptr;  // the drive's output
   const hal::Clock* cpu_clock = nullptr;                          // host time: the planner's budget
   EventLog* events = nullptr;
+  // A loaded map (mission.map) on the mapper's lattice: the static layer where the robot has
+  // not decided a cell itself. Empty: none.
+  core::FixedVector<std::uint8_t> prior;
   core::SeqLock<PlanCommand> out;
   std::atomic<bool> done{false};  // every goal settled (reached or infeasible)
 
@@ -107,11 +110,18 @@ struct PlanningTask {
   std::uint32_t max_queued = 0;
   bool slowed = false;
   std::size_t goals_logged = 0;
+  std::uint64_t prior_cells = 0;  // cells the loaded map decided
 
   void run_mapping(core::TimeNs now);
   void run_navigation(core::TimeNs now);
 
  private:
+  [[nodiscard]] std::uint8_t ternary(int i, int j) const {
+    const std::uint8_t t = mapper->at(i, j);
+    if (t != perception::kMapUnknown || prior.empty()) return t;
+    return prior[static_cast<std::size_t>(j) * static_cast<std::size_t>(mapper->nx()) +
+                 static_cast<std::size_t>(i)];
+  }
   void apply_semantic(const SemanticSnapshot& s);
   void sync_local();
   hal::PoseEstimate pose_{};

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "drive_setup.hpp"
+#include "map_io.hpp"
 #include "runtime_parts.hpp"
 #include "strider/core/log.hpp"
 
@@ -479,7 +480,8 @@ bool Runtime::init_navigation(const RobotConfig& rc, const WorldConfig& wc,
     per_cycle += p.scan_task.slots[i].device->info().steps;
   }
   if (rc.rgbd) {
-    per_cycle += (rc.rgbd->width / nc.depth_stride + 1) * (rc.rgbd->height / nc.depth_stride + 1);
+    per_cycle += static_cast<std::size_t>(rc.rgbd->width / nc.depth_stride + 1) *
+                 static_cast<std::size_t>(rc.rgbd->height / nc.depth_stride + 1);
   }
   if (!p.map_feed.init(p.perception_arena, 8 * per_cycle + 1024)) {
     error.set("init: map feed ring");
@@ -514,6 +516,34 @@ bool Runtime::init_navigation(const RobotConfig& rc, const WorldConfig& wc,
   t.cpu_clock = &p.host_clock;
   t.events = &p.events;
   p.nav_task.plan = &t.out;
+  if (!config_.map_file.empty()) {
+    // The prior: each mapper cell takes the loaded map's cell under its centre.
+    LoadedMap loaded;
+    if (!load_map_server(config_.map_file, loaded, error)) return false;
+    const std::size_t n = static_cast<std::size_t>(mp.nx) * static_cast<std::size_t>(mp.ny);
+    if (!t.prior.init(p.perception_arena, n) || !t.prior.resize(n)) {
+      error.set("init: map prior");
+      return false;
+    }
+    for (int j = 0; j < mp.ny; ++j) {
+      for (int i = 0; i < mp.nx; ++i) {
+        const double x = mp.origin_x + (i + 0.5) * mp.resolution;
+        const double y = mp.origin_y + (j + 0.5) * mp.resolution;
+        const int li = static_cast<int>(std::floor((x - loaded.origin_x) / loaded.resolution));
+        const int lj = static_cast<int>(std::floor((y - loaded.origin_y) / loaded.resolution));
+        const bool inside = li >= 0 && lj >= 0 && li < loaded.nx && lj < loaded.ny;
+        const std::uint8_t v = inside ? loaded.at(li, lj) : perception::kMapUnknown;
+        t.prior[static_cast<std::size_t>(j) * static_cast<std::size_t>(mp.nx) +
+                static_cast<std::size_t>(i)] = v;
+        if (v != perception::kMapUnknown) ++t.prior_cells;
+        p.global_costmap.set_static(i, j,
+                                    v == perception::kMapOccupied ? nav::kCostLethal
+                                    : v == perception::kMapFree   ? nav::kCostFree
+                                                                  : nav::kCostUnknown);
+      }
+    }
+    (void)p.global_costmap.update_all();
+  }
   return true;
 }
 

@@ -316,7 +316,7 @@ DwaResult DwaPlanner::compute(const core::Pose2& pose, const VelocityCommand& v,
   const double v_hi = std::min(p_.max_speed, v.linear + p_.accel * dt);
   const double w_lo = std::max(-p_.max_yaw_rate, v.angular - p_.yaw_accel * dt);
   const double w_hi = std::min(p_.max_yaw_rate, v.angular + p_.yaw_accel * dt);
-  const double T = p_.sim_time;
+  const double horizon = p_.sim_time;
   double best = 1e18;
   VelocityCommand best_cmd{};
   bool found = false;
@@ -330,25 +330,39 @@ DwaResult DwaPlanner::compute(const core::Pose2& pose, const VelocityCommand& v,
         ++r.rejected;
         continue;
       }
-      const int steps = std::max(
-          1,
-          static_cast<int>(std::ceil(std::max(vs * T / r.step, std::fabs(ws) * T / r.angle_step))));
       const Arc arc{pose.x, pose.y, pose.yaw, vs, ws};
-      double t_prev = 0.0;
-      float d_prev = d0;
       float d_min = d0;
       bool ok = true;
       core::Pose2 e = pose;
-      for (int k = 1; k <= steps && ok; ++k) {
-        const double t = T * k / steps;
-        e = arc.at(t);
-        const float d = map.distance_at(e.x, e.y);
-        ++r.poses;
-        ok = pose_free(e.x, e.y, e.yaw, d, map) &&
-             gap_free(arc, t_prev, d_prev, t, d, map, 6, r.poses);
-        d_min = std::min(d_min, d);
-        t_prev = t;
-        d_prev = d;
+      if (p_.legacy_steps) {
+        // base_local_planner's count (the angular term not scaled by sim_time), and poses
+        // checked before each integration step: the end pose is never looked at.
+        const int steps = std::max(1, static_cast<int>(std::lround(std::max(
+                                          vs * horizon / r.step, std::fabs(ws) / r.angle_step))));
+        for (int k = 0; k < steps && ok; ++k) {
+          e = arc.at(horizon * k / steps);
+          const float d = map.distance_at(e.x, e.y);
+          ++r.poses;
+          ok = pose_free(e.x, e.y, e.yaw, d, map);
+          d_min = std::min(d_min, d);
+        }
+      } else {
+        const int steps =
+            std::max(1, static_cast<int>(std::ceil(std::max(
+                            vs * horizon / r.step, std::fabs(ws) * horizon / r.angle_step))));
+        double t_prev = 0.0;
+        float d_prev = d0;
+        for (int k = 1; k <= steps && ok; ++k) {
+          const double t = horizon * k / steps;
+          e = arc.at(t);
+          const float d = map.distance_at(e.x, e.y);
+          ++r.poses;
+          ok = pose_free(e.x, e.y, e.yaw, d, map) &&
+               gap_free(arc, t_prev, d_prev, t, d, map, 6, r.poses);
+          d_min = std::min(d_min, d);
+          t_prev = t;
+          d_prev = d;
+        }
       }
       double path_dist = 0.0, to_go = 0.0;
       std::size_t idx = 0;

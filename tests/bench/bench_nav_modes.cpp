@@ -8,6 +8,8 @@
 //
 // Prints one row per environment and mode: goals reached, mean path length and travel time
 // over the reached runs, collisions, the DWA's mean host time and pose lookups per cycle.
+// "legacy steps" rows use ROS base_local_planner's step count and pose sequence (no end pose,
+// no gap check) with the same step sizes: the thesis' planner as it was built on.
 // Usage: strider_bench_nav_modes [--seeds N]   (default 3 maps of each kind)
 #include <algorithm>
 #include <chrono>
@@ -115,7 +117,7 @@ struct Run {
   int collisions = 0;
 };
 
-Run run_once(const std::vector<Shape>& shapes, nav::StepMode mode, double heading) {
+Run run_once(const std::vector<Shape>& shapes, nav::StepMode mode, bool legacy, double heading) {
   core::Arena arena("modes");
   nav::CostmapParams cp;
   cp.origin_x = cp.origin_y = -3.0;
@@ -142,6 +144,7 @@ Run run_once(const std::vector<Shape>& shapes, nav::StepMode mode, double headin
   pp.time_budget_s = 0.0;
   nav::DwaParams dp;
   dp.mode = mode;
+  dp.legacy_steps = legacy;
   dp.max_speed = 0.5;
   dp.half_length = kHalfLength;
   dp.half_width = kHalfWidth;
@@ -203,14 +206,22 @@ int main(int argc, char** argv) {
       "| environment | mode | reached | path length (m) | time (s) | collisions | "
       "DWA ms/cycle | poses/cycle |\n|---|---|---|---|---|---|---|---|\n");
   for (Env e : {Env::kRandom, Env::kSparse, Env::kDense}) {
-    for (nav::StepMode m : {nav::StepMode::kCoarse, nav::StepMode::kFine, nav::StepMode::kHybrid,
-                            nav::StepMode::kContinuous}) {
+    struct Variant {
+      nav::StepMode mode;
+      bool legacy;
+    };
+    for (const Variant& var :
+         {Variant{nav::StepMode::kCoarse, false}, Variant{nav::StepMode::kFine, false},
+          Variant{nav::StepMode::kHybrid, false}, Variant{nav::StepMode::kContinuous, false},
+          Variant{nav::StepMode::kCoarse, true}, Variant{nav::StepMode::kFine, true},
+          Variant{nav::StepMode::kHybrid, true}}) {
+      const nav::StepMode m = var.mode;
       int reached = 0, runs = 0, collisions = 0;
       double length = 0, time = 0, cpu = 0, poses = 0;
       for (int s = 0; s < seeds; ++s) {
         const std::vector<Shape> shapes = make_env(e, 100 + 17 * static_cast<unsigned>(s));
         for (int k = 0; k < 8; ++k) {
-          const Run r = run_once(shapes, m, k * M_PI / 4);
+          const Run r = run_once(shapes, m, var.legacy, k * M_PI / 4);
           ++runs;
           collisions += r.collisions;
           cpu += r.dwa_ms;
@@ -221,9 +232,10 @@ int main(int argc, char** argv) {
           time += r.time;
         }
       }
-      std::printf("| %s | %s | %d / %d | %.2f | %.1f | %d | %.3f | %.0f |\n", env_name(e),
-                  nav::step_mode_name(m), reached, runs, reached > 0 ? length / reached : 0.0,
-                  reached > 0 ? time / reached : 0.0, collisions, cpu / runs, poses / runs);
+      std::printf("| %s | %s%s | %d / %d | %.2f | %.1f | %d | %.3f | %.0f |\n", env_name(e),
+                  nav::step_mode_name(m), var.legacy ? " (legacy steps)" : "", reached, runs,
+                  reached > 0 ? length / reached : 0.0, reached > 0 ? time / reached : 0.0,
+                  collisions, cpu / runs, poses / runs);
       std::fflush(stdout);
     }
   }

@@ -4,6 +4,8 @@
 #   cmake --build build/fuzz --target strider_fuzz_canopen && build/fuzz/tests/fuzz/strider_fuzz_canopen
 strider_test(strider_fuzz_replay_canopen SOURCES test_canopen_fuzz_replay.cpp
   LIBS strider::hal_sim strider::hal_canopen strider::hal_odrive LABELS unit)
+strider_test(strider_fuzz_replay_keyframes SOURCES test_keyframes_fuzz_replay.cpp
+  LIBS strider::perception LABELS unit)
 option(STRIDER_FUZZ "Build libFuzzer targets (clang only)" OFF)
 if(STRIDER_FUZZ)
   add_executable(strider_fuzz_canopen fuzz_canopen.cpp)
@@ -11,4 +13,8 @@ if(STRIDER_FUZZ)
   target_link_options(strider_fuzz_canopen PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(strider_fuzz_canopen PRIVATE strider::hal_sim strider::hal_canopen
   strider::hal_odrive)
+  add_executable(strider_fuzz_keyframes fuzz_keyframes.cpp)
+  target_compile_options(strider_fuzz_keyframes PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(strider_fuzz_keyframes PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(strider_fuzz_keyframes PRIVATE strider::perception)
 endif()

@@ -39,6 +39,40 @@ assert r["detections"] == {"doors": [], "stairs": []}, r["detections"]
 print("report ok:", len(tasks), "tasks,", r["memory"]["total_bytes"], "bytes")
 PY
 
+# --map: the run's own map as the static layer's prior of another run.
+"$strider" run --config "$src/config/missions/office.yaml" --out "$out/prior" --duration 1 \
+  --map "$out/run/occupancy.yaml" --quiet > /dev/null
+python3 - "$out/prior/report.json" "$out/run/occupancy.yaml" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))["navigation"]["map"]
+assert m["prior"] == sys.argv[2] and m["prior_cells"] > 1000, m
+PY
+
+# map: an occupancy map from a keyframe file (two keyframes facing a wall, a loop closure).
+cat > "$out/keyframes.txt" <<'KF'
+# strider keyframes
+keyframe 1 0 0 0.5 1 0 0 0
+point 3 -0.5 0.5
+point 3 0 0.5
+point 3 0.5 0.5
+keyframe 2 0 2 0.5 1 0 0 0
+point 3 0 0.5
+correction 2 0 1 0.5 1 0 0 0
+KF
+"$strider" map --keyframes "$out/keyframes.txt" --out "$out/kfmap" --without visit_threshold \
+  > "$out/kfmap.txt"
+grep -Eq '^map keyframes=2 points=4 rebuilds=1 width=[0-9]+ height=[0-9]+ free=[0-9]+ occupied=[1-9][0-9]* unknown=[0-9]+$' "$out/kfmap.txt" \
+  || { cat "$out/kfmap.txt"; exit 1; }
+grep -q '^image: occupancy.pgm$' "$out/kfmap/occupancy.yaml"
+printf 'keyframe 1 0 0 0.5 1 0 0 0\npoint 3 0\n' > "$out/bad_kf.txt"
+set +e
+"$strider" map --keyframes "$out/bad_kf.txt" --out "$out/kfbad" 2> "$out/kfbad.err"
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "map of a bad keyframe file: expected exit code 2, got $rc"; exit 1; }
+grep -q "bad_kf.txt:2: expected point X Y Z" "$out/kfbad.err"
+echo "map ok"
+
 # eval: one line per class in the documented format.
 "$strider" eval --world "$src/config/worlds/office.yaml" --report "$out/run/report.json" > "$out/eval.txt"
 [ "$(wc -l < "$out/eval.txt")" -eq 2 ] || { cat "$out/eval.txt"; exit 1; }

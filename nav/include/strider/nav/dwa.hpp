@@ -60,7 +60,11 @@ struct DwaParams {
   double rotate_enter = 1.0, rotate_exit = 0.35;  // rad of heading error
   double oscillation_reset = 0.25;                // m the robot must move to clear the guard
   double goal_tolerance = 0.2;                    // m
-  int field_cells = 160;                          // side of the path field window
+  // For comparison only (the experiment in docs/navigation.md): the step count and pose
+  // sequence of ROS base_local_planner, which never evaluates the end pose and, at coarse
+  // steps, judges a whole trajectory at the current pose.
+  bool legacy_steps = false;
+  int field_cells = 160;  // side of the path field window
   std::size_t max_path = 20000;
 };
 

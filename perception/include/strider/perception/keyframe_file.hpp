@@ -5,7 +5,7 @@
 //   keyframe ID X Y Z QW QX QY QZ     the world-from-keyframe pose (metres, unit quaternion)
 //   point X Y Z [NX NY NZ]            a map point in that keyframe's frame, optional normal
 //   correction ID X Y Z QW QX QY QZ   a corrected pose; consecutive corrections are one batch
-// Offline input (strider map): parsing allocates.
+// Offline input (strider map): parsing allocates. Fuzzed (tests/fuzz/fuzz_keyframes.cpp).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,20 +13,20 @@
 #include "strider/core/geometry.hpp"
 #include "strider/perception/occupancy_map.hpp"
 
-namespace strider::app {
+namespace strider::perception {
 
 struct KeyframeRecord {
   std::uint32_t id = 0;
   core::Pose3 pose{};
-  std::vector<perception::KeyframePoint> points;
+  std::vector<KeyframePoint> points;
 };
 
 // What the file holds, in file order: keyframes, and after some of them a batch of corrections.
 struct KeyframeFile {
   struct Step {
     bool is_batch = false;
-    std::size_t keyframe = 0;                           // index into keyframes
-    std::vector<perception::KeyframePose> corrections;  // a batch
+    std::size_t keyframe = 0;               // index into keyframes
+    std::vector<KeyframePose> corrections;  // a batch
   };
   std::vector<KeyframeRecord> keyframes;
   std::vector<Step> steps;
@@ -41,4 +41,4 @@ struct KeyframeFile {
 [[nodiscard]] bool pose_from_quaternion(double x, double y, double z, double qw, double qx,
                                         double qy, double qz, core::Pose3& out);
 
-}  // namespace strider::app
+}  // namespace strider::perception

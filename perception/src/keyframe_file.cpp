@@ -1,9 +1,9 @@
-#include "keyframes.hpp"
+#include "strider/perception/keyframe_file.hpp"
 
 #include <cmath>
 #include <sstream>
 
-namespace strider::app {
+namespace strider::perception {
 
 bool pose_from_quaternion(double x, double y, double z, double qw, double qx, double qy, double qz,
                           core::Pose3& out) {
@@ -89,8 +89,7 @@ bool parse_keyframes(const std::string& text, const std::string& file, KeyframeF
       const int n = read_numbers(s, v, 6);
       if (n != 3 && n != 6) return fail("expected point X Y Z [NX NY NZ] (3 or 6 finite numbers)");
       if (s >> rest) return fail("unexpected '" + rest + "' after the point");
-      perception::KeyframePoint p{static_cast<float>(v[0]), static_cast<float>(v[1]),
-                                  static_cast<float>(v[2])};
+      KeyframePoint p{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
       if (n == 6) {
         const double len = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]);
         if (!(len > 1e-9)) return fail("expected a non-zero normal");
@@ -111,4 +110,4 @@ bool parse_keyframes(const std::string& text, const std::string& file, KeyframeF
   return true;
 }
 
-}  // namespace strider::app
+}  // namespace strider::perception
