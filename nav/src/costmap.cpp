@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "strider/core/grid_line.hpp"
+
 namespace strider::nav {
 
 namespace {
@@ -137,31 +139,15 @@ void Costmap::mark(int gx, int gy) {
 }
 
 void Costmap::clear_ray(int sx, int sy, int ex, int ey, bool include_end) {
-  // Bresenham from the sensor's cell; every cell on the way was seen through.
-  const int dx = std::abs(ex - sx), dy = -std::abs(ey - sy);
-  const int stx = sx < ex ? 1 : -1, sty = sy < ey ? 1 : -1;
-  int err = dx + dy, x = sx, y = sy;
-  for (;;) {
-    const bool end = x == ex && y == ey;
-    if (end && !include_end) break;
-    if (contains(x, y)) {
-      std::uint8_t& c = obstacle_[index(x, y)];
-      if (c != kCostFree) {
-        c = kCostFree;
-        touch(x, y);
-      }
+  // Every cell from the sensor's on was seen through.
+  core::trace_grid_line(sx, sy, ex, ey, [&](int x, int y, bool end) {
+    if ((end && !include_end) || !contains(x, y)) return;
+    std::uint8_t& c = obstacle_[index(x, y)];
+    if (c != kCostFree) {
+      c = kCostFree;
+      touch(x, y);
     }
-    if (end) break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x += stx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y += sty;
-    }
-  }
+  });
 }
 
 void Costmap::clear_obstacles_around(double x, double y, double radius) {

@@ -11,12 +11,6 @@ namespace {
 
 constexpr float kNoPath = 1e9F;
 
-double wrap(double a) {
-  while (a > M_PI) a -= 2.0 * M_PI;
-  while (a < -M_PI) a += 2.0 * M_PI;
-  return a;
-}
-
 int sign(double v, double dead) {
   return v > dead ? 1 : (v < -dead ? -1 : 0);
 }
@@ -234,7 +228,7 @@ double DwaPlanner::heading_error(const core::Pose2& pose, std::size_t from) cons
   std::size_t ahead = from;
   while (ahead + 1 < path_.size() && cum_[ahead] - cum_[from] < p_.heading_lookahead) ++ahead;
   const double tx = path_[ahead].x - pose.x, ty = path_[ahead].y - pose.y;
-  return std::hypot(tx, ty) > 0.05 ? wrap(std::atan2(ty, tx) - pose.yaw) : 0.0;
+  return std::hypot(tx, ty) > 0.05 ? core::wrap_angle(std::atan2(ty, tx) - pose.yaw) : 0.0;
 }
 
 void DwaPlanner::update_nearest(const core::Pose2& pose) {

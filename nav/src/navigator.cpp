@@ -6,11 +6,6 @@
 namespace strider::nav {
 
 namespace {
-double wrap(double a) {
-  while (a > M_PI) a -= 2.0 * M_PI;
-  while (a < -M_PI) a += 2.0 * M_PI;
-  return a;
-}
 constexpr RecoveryKind kEscalation[] = {RecoveryKind::kClearCostmap, RecoveryKind::kRotate,
                                         RecoveryKind::kBackUp};
 }  // namespace
@@ -60,7 +55,7 @@ Recovery::Step Recovery::step(const core::Pose2& pose, core::TimeNs now, Costmap
       s.done = true;
       return s;
     case RecoveryKind::kRotate:
-      turned_ += std::fabs(wrap(pose.yaw - last_yaw_));
+      turned_ += std::fabs(core::wrap_angle(pose.yaw - last_yaw_));
       last_yaw_ = pose.yaw;
       if (turned_ >= p_.rotate_angle) {
         s.done = true;

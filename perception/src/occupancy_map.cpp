@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "strider/core/grid_line.hpp"
+
 namespace strider::perception {
 
 bool OccupancyMapper::init(core::Arena& arena, const OccupancyParams& p) {
@@ -107,26 +109,15 @@ void OccupancyMapper::cast(int ex, int ey, bool hit, bool count_end) {
     if (count_end) visit(end, hit);
     return;
   }
-  for (;;) {
-    const bool end = x == ex && y == ey;
-    if (inside(x, y)) {
-      if (!end) {
-        visit(idx(x, y), false);
-      } else if (count_end) {
-        visit(idx(x, y), hit);
-      }
+  // A ray leaving the map: only its cells on the map count.
+  core::trace_grid_line(x, y, ex, ey, [&](int cx, int cy, bool end) {
+    if (!inside(cx, cy)) return;
+    if (!end) {
+      visit(idx(cx, cy), false);
+    } else if (count_end) {
+      visit(idx(cx, cy), hit);
     }
-    if (end) return;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x += stx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y += sty;
-    }
-  }
+  });
 }
 
 void OccupancyMapper::add(const MapPoint& pt) {

@@ -6,15 +6,9 @@ namespace strider::perception {
 
 namespace {
 
-double wrap(double a) {
-  constexpr double kPi = 3.14159265358979323846;
-  while (a > kPi) a -= 2 * kPi;
-  while (a < -kPi) a += 2 * kPi;
-  return a;
-}
-
 core::Pose2 lerp(const core::Pose2& a, const core::Pose2& b, double u) {
-  return {a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u, wrap(a.yaw + wrap(b.yaw - a.yaw) * u)};
+  return {a.x + (b.x - a.x) * u, a.y + (b.y - a.y) * u,
+          core::wrap_angle(a.yaw + core::wrap_angle(b.yaw - a.yaw) * u)};
 }
 
 }  // namespace
@@ -63,7 +57,7 @@ core::Pose2 PoseHistory::at(core::TimeNs t) const {
 
 bool ScanGate::accept(const core::Pose2& pose) {
   if (have_last_ && std::hypot(pose.x - last_.x, pose.y - last_.y) < gate_.translation &&
-      std::fabs(wrap(pose.yaw - last_.yaw)) < gate_.rotation) {
+      std::fabs(core::wrap_angle(pose.yaw - last_.yaw)) < gate_.rotation) {
     ++rejected_;
     return false;
   }

@@ -58,6 +58,14 @@ struct Pose3 {
   }
 };
 
+// An angle wrapped into [-pi, pi].
+inline double wrap_angle(double a) {
+  constexpr double kPi = 3.14159265358979323846;
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a < -kPi) a += 2.0 * kPi;
+  return a;
+}
+
 // Planar robot pose in the world frame.
 struct Pose2 {
   double x = 0.0, y = 0.0, yaw = 0.0;
