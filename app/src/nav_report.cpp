@@ -152,6 +152,7 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
   j.field("dwa_cycles", nv.dwa_cycles());
   j.field("oscillation_blocks", nv.dwa().oscillation_blocks());
   const PlanningTask& t = p.planning_task;
+  j.field("semantic_updates", t.semantic_updates);
   j.begin_object("backpressure");
   j.field("max_queued_chunks", nc.backpressure_chunks);
   j.field("slowdowns", t.backpressure_events);

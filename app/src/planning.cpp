@@ -80,29 +80,28 @@ void PerceptionOut::publish(const perception::StructureMap& structures, std::uin
   semantic.store(s);
 }
 
-void PlanningTask::apply_semantic(const SemanticSnapshot& s) {
-  global->clear_semantic();
-  const double res = global->resolution();
+void apply_semantic(const SemanticSnapshot& s, bool climbs_stairs, nav::Costmap& map) {
+  map.clear_semantic();
+  const double res = map.resolution();
   for (std::size_t k = 0; k < s.count; ++k) {
     const SemanticItem& it = s.items[k];
-    if (it.stairs != 0 && config.climbs_stairs) continue;
+    if (it.stairs != 0 && climbs_stairs) continue;
     const std::uint8_t v = it.stairs != 0 ? nav::kSemanticLethal : nav::kSemanticPassable;
-    // Stairs grow by a footprint margin's worth of a cell; a door stays its own opening.
+    // Stairs grow by a margin; a door stays its own opening.
     const double hl = 0.5 * it.length + (it.stairs != 0 ? 0.1 : 0.0);
     const double hw = 0.5 * it.width + (it.stairs != 0 ? 0.1 : 0.0);
     const double c = std::cos(it.yaw), sn = std::sin(it.yaw);
     const double r = std::hypot(hl, hw);
-    for (int gy = global->cell_y(it.y - r); gy <= global->cell_y(it.y + r); ++gy) {
-      for (int gx = global->cell_x(it.x - r); gx <= global->cell_x(it.x + r); ++gx) {
-        const double dx = global->world_x(gx) - it.x, dy = global->world_y(gy) - it.y;
+    for (int gy = map.cell_y(it.y - r); gy <= map.cell_y(it.y + r); ++gy) {
+      for (int gx = map.cell_x(it.x - r); gx <= map.cell_x(it.x + r); ++gx) {
+        const double dx = map.world_x(gx) - it.x, dy = map.world_y(gy) - it.y;
         if (std::fabs(c * dx + sn * dy) <= hl + 0.5 * res &&
             std::fabs(-sn * dx + c * dy) <= hw + 0.5 * res) {
-          global->set_semantic(gx, gy, v);
+          map.set_semantic(gx, gy, v);
         }
       }
     }
   }
-  ++semantic_updates;
 }
 
 // The local costmap's static and semantic layers follow the global map over its window.
@@ -174,7 +173,8 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
   const SemanticSnapshot snap = perception->semantic.load();
   if (snap.version != semantic_version_) {
     semantic_version_ = snap.version;
-    apply_semantic(snap);
+    apply_semantic(snap, config.climbs_stairs, *global);
+    ++semantic_updates;
   }
   sync_local();
   if (!global->update().empty()) {

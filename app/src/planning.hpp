@@ -65,6 +65,10 @@ struct PerceptionOut {
   void publish(const perception::StructureMap& structures, std::uint32_t version);
 };
 
+// Writes the snapshot into the costmap's semantic layer (cleared first): stairs lethal, grown
+// by 0.1 m, unless the robot climbs them; each door's opening passable.
+void apply_semantic(const SemanticSnapshot& s, bool climbs_stairs, nav::Costmap& map);
+
 // The planner's command for the control group.
 struct PlanCommand {
   nav::VelocityCommand command{};
@@ -122,7 +126,6 @@ struct PlanningTask {
     return prior[static_cast<std::size_t>(j) * static_cast<std::size_t>(mapper->nx()) +
                  static_cast<std::size_t>(i)];
   }
-  void apply_semantic(const SemanticSnapshot& s);
   void sync_local();
   hal::PoseEstimate pose_{};
   bool have_pose_ = false;

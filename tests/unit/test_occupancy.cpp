@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "map_io.hpp"
+#include "planning.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/perception/occupancy_map.hpp"
 
@@ -244,6 +245,36 @@ TEST(Occupancy, LoopClosureRebuildsFromStoredKeyframes) {
 
 namespace strider::app {
 namespace {
+
+// The semantic layer from perception's list: stairs lethal (unless the robot climbs them),
+// doors passable openings through unknown space.
+TEST(SemanticLayer, StairsAreLethalUnlessClimbableAndDoorsPassable) {
+  for (bool climbs : {false, true}) {
+    core::Arena arena("t");
+    nav::CostmapParams cp;
+    cp.nx = cp.ny = 120;
+    nav::Costmap map;
+    ASSERT_TRUE(map.init(arena, cp));
+    SemanticSnapshot s;
+    s.items[s.count++] = {2.0F, 2.0F, 0.0F, 1.4F, 1.0F, 1};         // a flight, 1.4 x 1.0 m
+    s.items[s.count++] = {4.5F, 4.0F, 1.5707963F, 0.9F, 0.35F, 0};  // a door in a wall along y
+    apply_semantic(s, climbs, map);
+    (void)map.update();
+    EXPECT_EQ(map.cost_at(2.0, 2.0), climbs ? nav::kCostUnknown : nav::kCostLethal);
+    EXPECT_EQ(map.cost_at(2.75, 2.55), climbs ? nav::kCostUnknown : nav::kCostLethal);  // margin
+    EXPECT_EQ(map.cost_at(2.9, 2.0), climbs ? nav::kCostUnknown : nav::kCostInscribed);
+    EXPECT_EQ(map.cost_at(4.5, 4.0), nav::kCostFree);  // the opening, though never seen
+    EXPECT_EQ(map.cost_at(4.5, 4.4), nav::kCostFree);  // 0.45 m along the wall: still in it
+    EXPECT_EQ(map.cost_at(4.5, 4.6), nav::kCostUnknown);
+    EXPECT_EQ(map.cost_at(4.8, 4.0), nav::kCostUnknown);  // beyond the wall's thickness
+    // A new snapshot replaces the old one.
+    SemanticSnapshot empty;
+    apply_semantic(empty, climbs, map);
+    (void)map.update();
+    EXPECT_EQ(map.cost_at(2.0, 2.0), nav::kCostUnknown);
+    EXPECT_EQ(map.cost_at(4.5, 4.0), nav::kCostUnknown);
+  }
+}
 
 TEST(MapServer, ExportLoadsBackCellForCell) {
   core::Arena arena("t");
