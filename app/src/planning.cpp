@@ -223,6 +223,7 @@ void PlanningTask::run_navigation(core::TimeNs now) {
       break;
     }
     ++goals_logged;
+    goals_settled.store(goals_logged, std::memory_order_relaxed);
   }
   out.store(PlanCommand{o.command, now, static_cast<std::uint8_t>(o.stop || !o.active ? 1 : 0)});
   done.store(navigator->done(), std::memory_order_release);

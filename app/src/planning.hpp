@@ -114,7 +114,8 @@ struct PlanningTask {
   std::uint32_t max_queued = 0;
   bool slowed = false;
   std::size_t goals_logged = 0;
-  std::uint64_t prior_cells = 0;  // cells the loaded map decided
+  std::atomic<std::size_t> goals_settled{0};  // goals_logged, for the progress line's thread
+  std::uint64_t prior_cells = 0;              // cells the loaded map decided
 
   void run_mapping(core::TimeNs now);
   void run_navigation(core::TimeNs now);

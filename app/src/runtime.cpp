@@ -669,7 +669,7 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   };
   auto progress = [&](core::TimeNs sim, core::TimeNs wall) {
     const double share =
-        p.goals_mode ? static_cast<double>(p.planning_task.goals_logged) /
+        p.goals_mode ? static_cast<double>(p.planning_task.goals_settled.load()) /
                            static_cast<double>(std::max<std::size_t>(1, p.navigator.goal_count()))
                      : p.nav_task.follower.progress();
     write_progress(core::to_seconds(sim), options.duration_s, p.plant.distance(), share,
