@@ -46,7 +46,7 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   const hal::sim::SimWorld& w = p.world;
   const double wx = w.max_x() - w.min_x(), wy = w.max_y() - w.min_y();
   const double scale = std::min(40.0, 2000.0 / std::max(wx, wy));
-  const int margin = 60;  // pixels below the map for the legend
+  const int margin = 80;  // pixels below the map for the legend
   const View v{w.min_x(), w.max_y(), scale};
   const int cols = static_cast<int>(std::ceil(wx * scale)),
             rows = static_cast<int>(std::ceil(wy * scale));
@@ -143,13 +143,16 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
                 "%s: %.1f m driven, %zu collisions, doors %zu / stairs %zu detected",
                 ws.name.c_str(), p.plant.distance(), static_cast<std::size_t>(p.plant.collisions()),
                 p.door_detections.size(), p.stair_detections.size());
-  cv::putText(img, text, cv::Point(10, base + 26), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  cv::putText(img, text, cv::Point(10, base + 46), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
-  cv::putText(img,
-              "path: blue   plan: magenta   goals: ring reached, cross infeasible   doors: red "
-              "outline (truth), red fill (detected)   recesses: orange   stairs: green",
+  // The legend in two short lines, so a narrow world's picture still holds it.
+  cv::putText(img, "path: blue   plan: magenta   goals: ring reached, cross infeasible",
               cv::Point(std::min(cols - 10, 10 + bar + 70), base + 2), cv::FONT_HERSHEY_SIMPLEX,
               0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  cv::putText(img,
+              "doors: red outline (truth), red fill (detected)   recesses: orange   stairs: green",
+              cv::Point(10, base + 24), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1,
+              cv::LINE_AA);
   try {
     if (!cv::imwrite(path, img)) {
       error.set("cannot write %s", path.c_str());
