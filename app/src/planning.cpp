@@ -206,24 +206,23 @@ void PlanningTask::run_navigation(core::TimeNs now) {
 
   const std::uint64_t recoveries_before = navigator->recoveries();
   const nav::NavOutput o =
-      navigator->update(now, pose_.pose, velocity->load(), *global, *local, global_changed_,
+      navigator->update(now, pose_.pose, velocity->load(), *local, global_changed_,
                         slowed ? config.backpressure_speed : 1.0, cpu_clock);
   global_changed_ = false;
   if (events != nullptr && navigator->recoveries() != recoveries_before) {
     events->record(now, EventKind::kRecovery, nav::recovery_name(navigator->recovery_kind()));
   }
-  while (goals_logged < navigator->goal_count()) {
-    const nav::GoalRecord& g = navigator->goal(goals_logged);
+  for (std::size_t i = goals_settled.load(std::memory_order_relaxed); i < navigator->goal_count();
+       ++i) {
+    const nav::GoalRecord& g = navigator->goal(i);
     if (g.outcome == nav::GoalOutcome::kReached) {
-      if (events != nullptr) events->record(now, EventKind::kGoalReached, "", goals_logged);
+      if (events != nullptr) events->record(now, EventKind::kGoalReached, "", i);
     } else if (g.outcome == nav::GoalOutcome::kInfeasible) {
-      if (events != nullptr)
-        events->record(now, EventKind::kGoalInfeasible, g.reason, goals_logged);
+      if (events != nullptr) events->record(now, EventKind::kGoalInfeasible, g.reason, i);
     } else {
       break;
     }
-    ++goals_logged;
-    goals_settled.store(goals_logged, std::memory_order_relaxed);
+    goals_settled.store(i + 1, std::memory_order_relaxed);
   }
   out.store(PlanCommand{o.command, now, static_cast<std::uint8_t>(o.stop || !o.active ? 1 : 0)});
   done.store(navigator->done(), std::memory_order_release);

@@ -113,9 +113,9 @@ struct PlanningTask {
   core::TimeNs backpressure_time = 0;     // total time slowed
   std::uint32_t max_queued = 0;
   bool slowed = false;
-  std::size_t goals_logged = 0;
-  std::atomic<std::size_t> goals_settled{0};  // goals_logged, for the progress line's thread
-  std::uint64_t prior_cells = 0;              // cells the loaded map decided
+  // Goals whose outcome was logged (written here, read by the progress line's thread).
+  std::atomic<std::size_t> goals_settled{0};
+  std::uint64_t prior_cells = 0;  // cells the loaded map decided
 
   void run_mapping(core::TimeNs now);
   void run_navigation(core::TimeNs now);

@@ -313,7 +313,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   p.nav_task.drive = &d;
   p.nav_task.events = &p.events;
   p.goals_mode = config_.navigate == MissionConfig::Navigate::kGoals;
-  if (p.goals_mode && !init_navigation(rc, wc, pose_source, dev_clock, error)) return false;
+  if (p.goals_mode && !init_navigation(rc, wc, pose_source, error)) return false;
 
   // Faults: resolve each target once.
   std::vector<FaultRecord> records;
@@ -416,9 +416,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
 }
 
 bool Runtime::init_navigation(const RobotConfig& rc, const WorldConfig& wc,
-                              hal::PoseSource& pose_source, const hal::Clock& dev_clock,
-                              ErrorText& error) {
-  (void)dev_clock;
+                              hal::PoseSource& pose_source, ErrorText& error) {
   Parts& p = *parts_;
   const NavigationConfig& nc = config_.params.navigation;
   // The map covers the world with a margin; the costmaps share its lattice.

@@ -150,9 +150,8 @@ void Navigator::start_recovery(core::TimeNs now, const core::Pose2& pose, const 
 }
 
 NavOutput Navigator::update(core::TimeNs now, const core::Pose2& pose,
-                            const VelocityCommand& velocity, const Costmap& global, Costmap& local,
-                            bool global_changed, double speed_scale, const hal::Clock* cpu_clock) {
-  (void)global;  // the planner was bound to it at init; the argument documents the data flow
+                            const VelocityCommand& velocity, Costmap& local, bool global_changed,
+                            double speed_scale, const hal::Clock* cpu_clock) {
   NavOutput out;
   if (!have_pose_) {
     last_pose_ = pose;

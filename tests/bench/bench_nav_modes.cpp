@@ -165,7 +165,7 @@ Run run_once(const std::vector<Shape>& shapes, nav::StepMode mode, bool legacy, 
   while (!navigator.done() && t < core::from_seconds(200.0)) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::uint64_t before = navigator.dwa_cycles();
-    const nav::NavOutput o = navigator.update(t, pose, v, map, map, false, 1.0, nullptr);
+    const nav::NavOutput o = navigator.update(t, pose, v, map, false, 1.0, nullptr);
     if (navigator.dwa_cycles() != before) {
       cpu +=
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -567,7 +567,7 @@ struct NavWorld {
     core::TimeNs t = 0;
     int k = 0;
     for (; k < max_cycles && !nav.done(); ++k) {
-      const NavOutput o = nav.update(t, pose, v, global, local, false, 1.0, nullptr);
+      const NavOutput o = nav.update(t, pose, v, local, false, 1.0, nullptr);
       v = o.command;
       pose.yaw += v.angular * 0.1;
       pose.x += v.linear * 0.1 * std::cos(pose.yaw);

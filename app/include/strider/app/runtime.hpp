@@ -93,8 +93,7 @@ class Runtime {
 
  private:
   [[nodiscard]] bool init_navigation(const RobotConfig& rc, const WorldConfig& wc,
-                                     hal::PoseSource& pose_source, const hal::Clock& dev_clock,
-                                     ErrorText& error);
+                                     hal::PoseSource& pose_source, ErrorText& error);
   MissionConfig config_;
   std::unique_ptr<Parts> parts_;
 };

@@ -94,10 +94,12 @@ class Navigator {
                           GlobalPlanner& planner, DwaPlanner& dwa);
   [[nodiscard]] bool add_goal(double x, double y);
 
-  // One cycle. `global_changed`: the global costmap was updated since the last cycle.
+  // One cycle; the planner plans on the global costmap it was bound to at init, the DWA and
+  // recovery use `local`. `global_changed`: the global costmap was updated since the last
+  // cycle.
   // `speed_scale` in (0, 1]: the perception back-pressure's share of the top speed.
   NavOutput update(core::TimeNs now, const core::Pose2& pose, const VelocityCommand& velocity,
-                   const Costmap& global, Costmap& local, bool global_changed, double speed_scale,
+                   Costmap& local, bool global_changed, double speed_scale,
                    const hal::Clock* cpu_clock);
 
   [[nodiscard]] bool done() const { return current_ >= goals_.size(); }
