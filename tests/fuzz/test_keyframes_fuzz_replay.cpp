@@ -52,6 +52,9 @@ TEST(KeyframesFuzz, MutatedFilesNeitherCrashNorHang) {
     run_keyframes(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
   }
   run_keyframes(reinterpret_cast<const std::uint8_t*>(kValid), std::string(kValid).size());
+  // Found by the fuzzer: a keyframe 7e16 m away overflowed the cell conversion.
+  const std::string far = "keyframe\v3-27\v70000000000000000\v7\v7\v7\v7\v2";
+  run_keyframes(reinterpret_cast<const std::uint8_t*>(far.data()), far.size());
 }
 
 TEST(KeyframeFile, ParsesAndNamesTheLineOfEachError) {

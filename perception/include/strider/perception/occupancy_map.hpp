@@ -19,6 +19,7 @@
 // Endpoints are de-duplicated per sweep before casting. Keyframes (poses with map points, as a
 // visual SLAM system exports them) are stored, so a batch of corrected poses after a loop
 // closure rebuilds the counters from them. Everything is preallocated at init.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -104,11 +105,12 @@ class OccupancyMapper {
   [[nodiscard]] int ny() const { return p_.ny; }
   [[nodiscard]] const OccupancyParams& params() const { return p_; }
   [[nodiscard]] OccupancyParams& params() { return p_; }
-  [[nodiscard]] int cell_x(double x) const {
-    return static_cast<int>(std::floor((x - p_.origin_x) / p_.resolution));
-  }
-  [[nodiscard]] int cell_y(double y) const {
-    return static_cast<int>(std::floor((y - p_.origin_y) / p_.resolution));
+  // Cell of a coordinate; far-off coordinates (a corrupt keyframe) clamp instead of
+  // overflowing the conversion to int.
+  [[nodiscard]] int cell_x(double x) const { return to_cell((x - p_.origin_x) / p_.resolution); }
+  [[nodiscard]] int cell_y(double y) const { return to_cell((y - p_.origin_y) / p_.resolution); }
+  [[nodiscard]] static int to_cell(double c) {
+    return static_cast<int>(std::floor(std::clamp(c, -1e8, 1e8)));
   }
   [[nodiscard]] std::uint8_t at(int i, int j) const { return ternary_[idx(i, j)]; }
   [[nodiscard]] std::uint32_t visits(int i, int j) const { return visit_[idx(i, j)]; }
