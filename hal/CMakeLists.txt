@@ -6,5 +6,8 @@ target_link_libraries(strider_hal INTERFACE strider::core)
 
 add_subdirectory(canopen)
 add_subdirectory(odrive)
+add_subdirectory(scip)
+add_subdirectory(lidar)
+add_subdirectory(mavlink)
 add_subdirectory(sim)
 add_subdirectory(linux)

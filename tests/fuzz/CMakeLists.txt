@@ -6,6 +6,8 @@ strider_test(strider_fuzz_replay_canopen SOURCES test_canopen_fuzz_replay.cpp
   LIBS strider::hal_sim strider::hal_canopen strider::hal_odrive LABELS unit)
 strider_test(strider_fuzz_replay_keyframes SOURCES test_keyframes_fuzz_replay.cpp
   LIBS strider::perception LABELS unit)
+strider_test(strider_fuzz_replay_sensors SOURCES test_sensors_fuzz_replay.cpp
+  LIBS strider::hal_sim strider::hal_scip strider::hal_lidar strider::hal_mavlink LABELS unit)
 option(STRIDER_FUZZ "Build libFuzzer targets (clang only)" OFF)
 if(STRIDER_FUZZ)
   add_executable(strider_fuzz_canopen fuzz_canopen.cpp)
@@ -17,4 +19,11 @@ if(STRIDER_FUZZ)
   target_compile_options(strider_fuzz_keyframes PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(strider_fuzz_keyframes PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(strider_fuzz_keyframes PRIVATE strider::perception)
+  foreach(t scip lidar mavlink)
+    add_executable(strider_fuzz_${t} fuzz_${t}.cpp)
+    target_compile_options(strider_fuzz_${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(strider_fuzz_${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(strider_fuzz_${t} PRIVATE strider::hal_sim strider::hal_scip
+      strider::hal_lidar strider::hal_mavlink)
+  endforeach()
 endif()

@@ -30,3 +30,11 @@ target_include_directories(strider_unit_drive_task PRIVATE ${CMAKE_SOURCE_DIR}/a
 strider_test(strider_unit_nav SOURCES test_nav.cpp LIBS strider::nav LABELS unit)
 strider_test(strider_unit_occupancy SOURCES test_occupancy.cpp LIBS strider::app LABELS unit)
 target_include_directories(strider_unit_occupancy PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+strider_test(strider_unit_mavlink SOURCES test_mavlink.cpp
+  LIBS strider::hal_mavlink strider::hal_sim LABELS unit)
+strider_test(strider_unit_lidar_packets SOURCES test_lidar_packets.cpp
+  LIBS strider::hal_lidar LABELS unit)
+strider_test(strider_unit_scip SOURCES test_scip.cpp
+  LIBS strider::hal_scip strider::hal_sim strider::hal_linux LABELS unit)
+strider_test(strider_unit_sensor_links SOURCES test_sensor_links.cpp
+  LIBS strider::hal_linux strider::hal_mavlink LABELS unit)
