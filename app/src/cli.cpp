@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "drive_test.hpp"
+#include "lidar_cli.hpp"
 #include "map_cli.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
@@ -32,6 +33,7 @@ constexpr const char* kUsage =
     "  drive-test  the drive stack alone on real SocketCAN / GPIO, wheels off the ground\n"
     "  sim-drives  simulated motor controllers on a real CAN interface (a drive-test peer)\n"
     "  map         build an occupancy map from a keyframe file (poses + map points)\n"
+    "  lidar       decode a spinning-lidar capture (pcap) into points as CSV\n"
     "  version     print the version and build\n"
     "\n"
     "`strider <command> --help` describes each command.\n";
@@ -294,6 +296,7 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   if (cmd == "drive-test") return cmd_drive_test(argc - 2, argv + 2, out, err, signals);
   if (cmd == "sim-drives") return cmd_sim_drives(argc - 2, argv + 2, out, err, signals);
   if (cmd == "map") return cmd_map(argc - 2, argv + 2, out, err);
+  if (cmd == "lidar") return cmd_lidar(argc - 2, argv + 2, out, err);
   std::fprintf(err, "strider: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

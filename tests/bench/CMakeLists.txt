@@ -41,3 +41,8 @@ target_link_libraries(strider_bench_nav PRIVATE strider::nav strider::perception
 # (the table in docs/navigation.md).
 add_executable(strider_bench_nav_modes bench_nav_modes.cpp)
 target_link_libraries(strider_bench_nav_modes PRIVATE strider::nav strider::options)
+
+# Sensor decode throughput (issue 8): SCIP scans, lidar packets (and over loopback UDP), MAVLink.
+add_executable(strider_bench_sensors bench_sensors.cpp)
+target_link_libraries(strider_bench_sensors PRIVATE strider::hal_linux strider::hal_sim
+  strider::hal_scip strider::hal_lidar strider::hal_mavlink strider::options)

@@ -306,6 +306,24 @@ TEST(LidarPackets, EncoderRoundTrip) {
   }
 }
 
+TEST(LidarPackets, TableConversionEqualsTheDirectOne) {
+  core::Arena arena("t");
+  PointConverter conv;
+  ASSERT_TRUE(conv.init(arena));
+  std::vector<float> el(16);
+  for (std::size_t i = 0; i < 16; ++i) el[i] = nominal_elevation_deg(Model::kC16, 4, 0, i);
+  conv.set_elevations(el);
+  for (std::uint16_t az = 0; az < 36000; az += 7) {
+    RawPoint p{az, static_cast<std::uint8_t>(az % 16), 10, 0, 0, 3.0F + az * 1e-3F, 0};
+    const LidarPoint a = conv.convert(p);
+    const LidarPoint b = to_point(p, el[p.ring]);
+    ASSERT_NEAR(a.x, b.x, 1e-4);
+    ASSERT_NEAR(a.y, b.y, 1e-4);
+    ASSERT_NEAR(a.z, b.z, 1e-4);
+    ASSERT_EQ(a.azimuth_centideg, b.azimuth_centideg);
+  }
+}
+
 TEST(SweepAssembler, WrapLossAndReorder) {
   SweepAssembler s;
   using P = SweepAssembler::Place;

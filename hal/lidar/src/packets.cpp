@@ -206,38 +206,43 @@ PacketError decode_packet(std::span<const std::uint8_t> payload, const DecoderCo
     diffs[b] = d;
   }
 
-  const double unit = distance_unit(cfg.model, info.version);
-  const double block_ns = t.block_ns;
+  // Integer arithmetic from here: no division or rounding per return but one per block.
+  const double unit_d = distance_unit(cfg.model, info.version);
+  const auto unit = static_cast<float>(unit_d);
+  const auto raw_min = static_cast<std::uint32_t>(std::max(1.0, std::ceil(cfg.range_min / unit_d)));
+  const auto raw_max =
+      static_cast<std::uint32_t>(std::min(65534.0, std::floor(cfg.range_max / unit_d)));
+  const std::int64_t block_ns = t.block_ns;
   for (std::size_t b = 0; b < kBlocks; ++b) {
     const std::uint8_t* blk = p + b * kBlockSize;
     const std::size_t slot = dual ? b / 2 : b;
     const bool odd = dual && (b % 2 == 1);
     if (dual && cfg.returns == ReturnFilter::kLast && odd) continue;  // (single: one kind)
+    const std::int64_t diff = std::llround(diffs[b]);
+    const std::int64_t base = static_cast<std::int64_t>(az[b]) * block_ns + block_ns / 2;
+    const auto slot_ns = static_cast<std::int32_t>(slot) * t.block_ns;
     for (std::size_t s = 0; s < 2; ++s) {
       for (std::size_t l = 0; l < kChannels; ++l) {
         const std::uint8_t* r = blk + 4 + (s * kChannels + l) * 3;
         const std::uint16_t raw = le16(r);
-        if (raw == 0 || raw == 0xFFFF) continue;  // no return
+        if (raw < raw_min || raw > raw_max) continue;  // 0: no return; 0xFFFF: invalid
         if (dual) {
           const std::uint8_t* mate = odd ? r - kBlockSize : r + kBlockSize;
           const bool same = le16(mate) == raw && mate[2] == r[2];
           if (odd && same) continue;  // one return, already taken from the even block
           if (!odd && !same && cfg.returns == ReturnFilter::kStrongest) continue;
         }
-        const double dist = raw * unit;
-        if (dist < cfg.range_min || dist > cfg.range_max) continue;
-        const std::int32_t off = point_offset_ns(cfg.model, slot, s, l);
-        const double within =
-            static_cast<double>(off - static_cast<std::int32_t>(slot) * t.block_ns);
-        const long a = std::lround(az[b] + diffs[b] * within / block_ns);
+        const std::int32_t within = static_cast<std::int32_t>(s) * t.sequence_ns +
+                                    static_cast<std::int32_t>(l) * t.channel_ns;
+        const std::int64_t a = (base + diff * within) / block_ns;  // rounded: + half a block
         RawPoint& pt = out[count++];
         pt.azimuth = static_cast<std::uint16_t>(a % 36000);
         pt.ring = static_cast<std::uint8_t>(l);
         pt.intensity = r[2];
         pt.return_index = odd ? 1 : 0;
         pt.block = static_cast<std::uint8_t>(b);
-        pt.distance = static_cast<float>(dist);
-        pt.dt_ns = off;
+        pt.distance = static_cast<float>(raw) * unit;
+        pt.dt_ns = slot_ns + within;
       }
     }
   }
@@ -260,6 +265,38 @@ LidarPoint to_point(const RawPoint& p, float elevation) {
   out.intensity = p.intensity;
   out.ring = p.ring;
   out.azimuth_centideg = static_cast<std::uint16_t>((36000 - p.azimuth) % 36000);
+  out.dt_ns = 0;
+  return out;
+}
+
+bool PointConverter::init(core::Arena& arena) {
+  trig_ = arena.allocate<float>(2 * 36000);
+  if (trig_ == nullptr) return false;
+  for (std::size_t a = 0; a < 36000; ++a) {
+    const double rad = static_cast<double>(a) * 0.01 * kDegToRad;
+    trig_[2 * a] = static_cast<float>(std::cos(rad));
+    trig_[2 * a + 1] = static_cast<float>(std::sin(rad));
+  }
+  return true;
+}
+
+void PointConverter::set_elevations(std::span<const float> deg) {
+  for (std::size_t i = 0; i < kChannels && i < deg.size(); ++i) {
+    cos_el_[i] = static_cast<float>(std::cos(deg[i] * kDegToRad));
+    sin_el_[i] = static_cast<float>(std::sin(deg[i] * kDegToRad));
+  }
+}
+
+LidarPoint PointConverter::convert(const RawPoint& p) const {
+  const float c = trig_[2 * p.azimuth], s = trig_[2 * p.azimuth + 1];
+  const float xy = p.distance * cos_el_[p.ring];
+  LidarPoint out{};
+  out.x = xy * c;
+  out.y = -xy * s;  // clockwise on the wire
+  out.z = p.distance * sin_el_[p.ring];
+  out.intensity = p.intensity;
+  out.ring = p.ring;
+  out.azimuth_centideg = static_cast<std::uint16_t>(p.azimuth == 0 ? 0 : 36000 - p.azimuth);
   out.dt_ns = 0;
   return out;
 }

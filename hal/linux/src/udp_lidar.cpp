@@ -101,7 +101,7 @@ core::Status UdpSpinningLidar::init(core::Arena& arena) {
   const std::size_t b = cfg_.batch;
   if (slots_ == nullptr || m == nullptr || !meta_.init(arena, cfg_.ring_packets) ||
       !meta_.resize(cfg_.ring_packets) || !points_.init(arena, lidar::kPointsPerPacket) ||
-      !points_.resize(lidar::kPointsPerPacket)) {
+      !points_.resize(lidar::kPointsPerPacket) || !converter_.init(arena)) {
     error_ = "out of start-up memory";
     return {core::StatusCode::kCapacityExceeded, "udp lidar buffers"};
   }
@@ -198,9 +198,11 @@ void UdpSpinningLidar::receive_device() {
       ++counters_.foreign;
       continue;
     }
+    // The angles' place in the packet depends on the version the data packets show: until one
+    // has been decoded, a DIFOP packet is left for the next (they come every second).
+    if (packet_.version == 0) continue;
     lidar::DeviceInfo d;
-    const std::uint8_t version = packet_.version != 0 ? packet_.version : 3;
-    if (lidar::decode_difop({buf, static_cast<std::size_t>(n)}, version, d) !=
+    if (lidar::decode_difop({buf, static_cast<std::size_t>(n)}, packet_.version, d) !=
         lidar::DifopError::kNone) {
       ++counters_.device_errors;
       continue;
@@ -210,6 +212,7 @@ void UdpSpinningLidar::receive_device() {
     info_.rpm = d.rpm;
     cfg_.decoder.elevations_valid = 1;
     std::memcpy(cfg_.decoder.elevation_deg, d.elevation_deg, sizeof d.elevation_deg);
+    elevations_stale_ = true;
   }
 }
 
@@ -236,7 +239,16 @@ bool UdpSpinningLidar::decode_next() {
                                                                    : core::from_seconds(86400.0);
       sensor_clock_ = DeviceClock(DeviceClockConfig{2e-4, wrap, wrap / 4});
     }
+    if (info.version != packet_.version || info.product != packet_.product)
+      elevations_stale_ = true;
     packet_ = info;
+    if (elevations_stale_) {
+      float el[lidar::kChannels];
+      for (std::size_t i = 0; i < lidar::kChannels; ++i)
+        el[i] = lidar::elevation_deg(cfg_.decoder, info, i);
+      converter_.set_elevations(el);
+      elevations_stale_ = false;
+    }
     // The packet leaves the sensor after its last firing: its first firing was a packet earlier.
     const core::TimeNs duration = lidar::point_offset_ns(info.model, lidar::kBlocks, 0, 0);
     if (info.sensor_time_valid) {
@@ -287,7 +299,7 @@ core::Status UdpSpinningLidar::read(LidarBatch& batch) {
       }
       if (batch.count == 0) batch.stamp = t;
       LidarPoint& p = batch.points[batch.count++];
-      p = lidar::to_point(rp, lidar::elevation_deg(cfg_.decoder, packet_, rp.ring));
+      p = converter_.convert(rp);
       p.dt_ns = static_cast<std::int32_t>(t - batch.stamp);
       ++counters_.points;
       ++point_next_;

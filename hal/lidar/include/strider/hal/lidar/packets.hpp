@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <span>
 
+#include "strider/core/arena.hpp"
 #include "strider/hal/spinning_lidar.hpp"
 
 namespace strider::hal::lidar {
@@ -100,6 +101,20 @@ struct PacketInfo {
                                   std::size_t ring);
 // Into Strider's frame; `dt_ns` is left to the caller (it is relative to its batch).
 [[nodiscard]] LidarPoint to_point(const RawPoint& p, float elevation_deg);
+
+// The same conversion from tables (the azimuth's cosine and sine at 0.01 deg, the channels'
+// elevations), for the receive path: no trigonometry per return.
+class PointConverter {
+ public:
+  [[nodiscard]] bool init(core::Arena& arena);  // 288 kB of tables
+  void set_elevations(std::span<const float> deg);
+  [[nodiscard]] LidarPoint convert(const RawPoint& p) const;
+
+ private:
+  float* trig_ = nullptr;  // cos, sin per 0.01 deg
+  float cos_el_[kChannels] = {};
+  float sin_el_[kChannels] = {};
+};
 
 // ---------------------------------------------------------------------------- DIFOP (C16)
 

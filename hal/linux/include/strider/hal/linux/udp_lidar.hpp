@@ -101,6 +101,8 @@ class UdpSpinningLidar final : public SpinningLidar {
   lidar::PacketInfo packet_{};
   core::TimeNs packet_stamp_ = 0;
   lidar::SweepAssembler sweeps_;
+  lidar::PointConverter converter_;
+  bool elevations_stale_ = true;  // a new model, version or DIFOP table
   DeviceClock sensor_clock_;
   std::uint32_t last_drop_count_ = 0;
   core::TimeNs last_packet_ = 0;
