@@ -165,6 +165,7 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   options.progress = !quiet;
   options.stats_request = signals.stats_request;
   options.stop_request = signals.stop_request;
+  options.lidar_capture = (std::filesystem::path(out_dir) / "lidar.pcap").string();
 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);

@@ -223,10 +223,13 @@ MountConfig read_mount(Reader& parent) {
   return m;
 }
 
-// Backends this build provides. The Linux drivers arrive with their own issues; naming one
-// before then is a configuration error, not a silent fallback to simulation.
-std::string read_backend(Reader& r) {
-  return r.choice("backend", {"sim"});
+// Backends a simulated mission can run: `sim` calls the simulated sensor; `wire` runs the
+// Linux driver against the simulated device through real kernel interfaces (pty, loopback
+// UDP; docs/sensors.md). A camera has `sim` only until the V4L2 driver lands: naming anything
+// else is a configuration error, never a silent fallback.
+std::string read_backend(Reader& r, bool wire = true) {
+  if (!wire) return r.choice("backend", {"sim"});
+  return r.choice("backend", {"sim", "wire"});
 }
 
 ScannerConfig read_scanner(Reader r) {
@@ -322,7 +325,7 @@ RobotConfig read_robot(const std::string& file) {
     if (s.has("rgbd")) {
       Reader c = s.child("rgbd");
       RgbdConfig g;
-      g.backend = read_backend(c);
+      g.backend = read_backend(c, false);
       g.device = c.has("device") ? c.string("device") : (c.mark("device"), std::string());
       g.width = static_cast<std::uint32_t>(c.integer("width", 16, 4096));
       g.height = static_cast<std::uint32_t>(c.integer("height", 16, 4096));

@@ -464,6 +464,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.field("samples", p.imu_task.samples);
   j.field("overflows", p.imu_task.overflows);
   j.end_object();
+  if (p.wire.active()) p.wire.write_report(j);  // the Linux drivers' own counters
   j.begin_object("stale_checks");
   for (std::size_t i = 0; i < p.health_task.count; ++i) {
     j.field(p.health_task.watches[i].name, p.health_task.watches[i].stale_checks);

@@ -57,6 +57,7 @@ struct StepHook {
   static void run(void* ctx, core::TimeNs now) {
     auto& p = *static_cast<Runtime::Parts*>(ctx);
     p.faults.step(now);
+    if (p.wire.active()) p.wire.step(now);  // the simulated devices' bytes onto their wires
     const hal::sim::BodyState b = p.body.state();
     const bool moving = std::fabs(b.speed) > 0.02 || std::fabs(b.yaw_rate) > 0.05;
     if (p.was_moving && !moving) p.events.record(now, EventKind::kRobotAtRest);
@@ -100,6 +101,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   const hal::sim::RangeNoise range_noise{rc.sim.range_sigma_near, rc.sim.range_sigma_far,
                                          rc.sim.range_near_limit, rc.sim.grazing_deg};
   std::uint16_t sensor_id = 0;
+  std::string wire_error;  // why a `backend: wire` sensor could not be set up
   auto scanner = [&](std::optional<hal::sim::SimLaserScanner>& slot, const ScannerConfig& c,
                      const char* name) {
     hal::sim::SimScannerConfig sc;
@@ -108,16 +110,27 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     sc.noise = range_noise;
     sc.seed = seed * 1000 + sensor_id;
     slot.emplace(sc, dev_clock, p.world, p.body);
-    return slot->init(p.hal_arena) &&
-           p.scan_task.add(p.perception_arena, *slot, sc.mount, sensor_id++, name);
+    if (!slot->init(p.hal_arena)) return false;
+    hal::LaserScanner* device = &*slot;
+    if (c.backend == "wire") {
+      device = p.wire.add_scanner(p.hal_arena, dev_clock, *slot, p.body, sc.info, name, wire_error);
+      if (device == nullptr) return false;
+    }
+    return p.scan_task.add(p.perception_arena, *device, sc.mount, sensor_id++, name);
+  };
+  auto wire_failed = [&](const char* what) {
+    if (!wire_error.empty()) {
+      error.set("init: %s: %s", rc.file.c_str(), wire_error.c_str());
+    } else {
+      error.set("init: %s buffers", what);
+    }
+    return false;
   };
   if (rc.coronal_lidar && !scanner(p.coronal, *rc.coronal_lidar, "coronal_lidar")) {
-    error.set("init: coronal lidar buffers");
-    return false;
+    return wire_failed("coronal lidar");
   }
   if (rc.horizontal_lidar && !scanner(p.horizontal, *rc.horizontal_lidar, "horizontal_lidar")) {
-    error.set("init: horizontal lidar buffers");
-    return false;
+    return wire_failed("horizontal lidar");
   }
   std::size_t scan_points = 0;
   for (std::size_t i = 0; i < p.scan_task.count; ++i) {
@@ -180,11 +193,26 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     lc.mount = c.mount.pose();
     lc.noise = range_noise;
     lc.seed = seed * 1000 + 10;
+    lc.clockwise = c.backend == "wire";  // the wire's packets come in the sensors' own order
     p.lidar.emplace(lc, dev_clock, p.world, p.body);
-    if (!p.lidar->init(p.hal_arena) || !p.lidar_task.init(p.perception_arena, *p.lidar, lc.mount)) {
-      error.set("init: spinning lidar buffers");
-      return false;
+    if (!p.lidar->init(p.hal_arena)) return wire_failed("spinning lidar");
+    hal::SpinningLidar* device = &*p.lidar;
+    if (c.backend == "wire") {
+      // The simulated lidar's channels, evenly from fov_min to fov_max, in firing order.
+      std::vector<float> elevations(c.channels);
+      for (std::size_t ch = 0; ch < c.channels; ++ch) {
+        elevations[ch] = static_cast<float>(
+            c.channels > 1
+                ? c.fov_min_deg + (c.fov_max_deg - c.fov_min_deg) * static_cast<double>(ch) /
+                                      static_cast<double>(c.channels - 1)
+                : c.fov_min_deg);
+      }
+      device = p.wire.add_lidar(p.hal_arena, dev_clock, *p.lidar, c.model, elevations,
+                                lc.azimuth_step_deg, lc.range_min, lc.range_max, wire_error);
+      if (device == nullptr) return wire_failed("spinning lidar");
     }
+    if (!p.lidar_task.init(p.perception_arena, *device, lc.mount))
+      return wire_failed("spinning lidar");
     p.lidar_task.history = &p.pose_history;
     p.lidar_task.stream = &p.stream;
     p.lidar_task.gate.configure(config_.params.streaming.lidar_gate);
@@ -217,7 +245,12 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   ic.rate_hz = static_cast<float>(rc.imu.rate_hz);
   ic.seed = seed * 1000 + 30;
   p.imu.emplace(ic, dev_clock, p.body);
-  if (!p.imu_task.init(p.app_arena, *p.imu, rc.imu.rate_hz, core::from_us(kImuPeriodUs))) {
+  hal::Imu* imu_device = &*p.imu;
+  if (rc.imu.backend == "wire") {
+    imu_device = p.wire.add_imu(p.hal_arena, dev_clock, *p.imu, p.body, wire_error);
+    if (imu_device == nullptr) return wire_failed("imu");
+  }
+  if (!p.imu_task.init(p.app_arena, *imu_device, rc.imu.rate_hz, core::from_us(kImuPeriodUs))) {
     error.set("init: imu buffers");
     return false;
   }
@@ -330,6 +363,20 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       if (f.sensor == "imu") r.sensor = &p.imu->faults();
       if (r.sensor == nullptr) {
         error.set("init: fault on absent sensor '%s'", f.sensor.c_str());
+        return false;
+      }
+      // A wire sensor's faults belong to its simulated device (a silent or garbled line), which
+      // the fault schedule does not drive yet: refused rather than silently ignored.
+      const bool wire = (f.sensor == "coronal_lidar" && rc.coronal_lidar &&
+                         rc.coronal_lidar->backend == "wire") ||
+                        (f.sensor == "horizontal_lidar" && rc.horizontal_lidar &&
+                         rc.horizontal_lidar->backend == "wire") ||
+                        (f.sensor == "spinning_lidar" && rc.spinning_lidar &&
+                         rc.spinning_lidar->backend == "wire") ||
+                        (f.sensor == "imu" && rc.imu.backend == "wire");
+      if (wire) {
+        error.set("init: %s: fault on '%s': sensor faults are not supported with backend: wire",
+                  config_.file.c_str(), f.sensor.c_str());
         return false;
       }
     }
@@ -674,6 +721,12 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
                    core::to_seconds(wall));
   };
 
+  if (!options.lidar_capture.empty()) {
+    std::string why;
+    if (!p.wire.capture_lidar(options.lidar_capture, 2.0, why)) {
+      core::log(core::LogLevel::kWarn, "lidar capture: %s", why.c_str());
+    }
+  }
   if (p.realtime) {
     ErrorText error;
     const RealtimeOptions rt{config_.params.lock_memory, config_.params.sched_fifo};

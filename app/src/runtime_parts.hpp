@@ -22,6 +22,7 @@
 #include "strider/perception/hit_grid.hpp"
 #include "task_table.hpp"
 #include "tasks.hpp"
+#include "wire_sim.hpp"
 
 namespace strider::app {
 
@@ -48,6 +49,8 @@ struct Runtime::Parts {
   std::optional<hal::sim::SimImu> imu;
   std::optional<hal::sim::SimGpioInput> estop_line;
   hal::sim::SimGpioOutput motor_enable;
+  // Sensors with `backend: wire`: Linux drivers against the simulated devices.
+  WireSim wire;
   FaultInjector faults;
   // Real-time mode: the plant steps on its own thread, like hardware that runs regardless.
   std::thread plant_thread;

@@ -8,6 +8,16 @@ if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
     LIBS strider::app yaml-cpp LABELS "integration;nav-worlds")
 endif()
 
+# The wire-level mission: a short run in every build; the whole mission against the direct
+# simulation's detections in host-speed builds.
+strider_test(strider_integration_wire SOURCES test_wire.cpp LIBS strider::app yaml-cpp
+  LABELS integration)
+if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+  target_compile_definitions(strider_integration_wire PRIVATE STRIDER_WIRE_FULL_MISSION=1)
+else()
+  target_compile_definitions(strider_integration_wire PRIVATE STRIDER_WIRE_FULL_MISSION=0)
+endif()
+
 # The zero-allocation test replaces malloc / operator new with counting versions, which
 # AddressSanitizer's own allocator forbids: it runs in every build but the asan one.
 if(NOT STRIDER_SANITIZE)

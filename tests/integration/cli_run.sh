@@ -125,3 +125,28 @@ assert r["scheduler"]["mode"] == "realtime"
 assert 0.0 < r["mission"]["duration_s"] < 20.0, r["mission"]
 PY
 echo "signals ok"
+
+# The wire-level mission: the Linux drivers against simulated devices; its lidar capture is
+# decoded back to points with `strider lidar decode`, as a user checks a sensor.
+"$strider" run --config "$src/config/missions/office-wire.yaml" --out "$out/wire" --duration 3 \
+  --quiet > /dev/null
+[ -s "$out/wire/lidar.pcap" ] || { echo "no lidar.pcap from the wire mission"; exit 1; }
+"$strider" lidar decode --model c16 --pcap "$out/wire/lidar.pcap" --source 127.0.0.1 \
+  > "$out/wire/points.csv" 2> "$out/wire/decode.err"
+head -1 "$out/wire/points.csv" | grep -qx "packet,azimuth_deg,elevation_deg,distance_m,intensity,time_s"
+grep -q "^lidar decode packets=[1-9][0-9]* points=[1-9]" "$out/wire/decode.err" || {
+  echo "decode summary:"; cat "$out/wire/decode.err"; exit 1; }
+python3 - "$out/wire/report.json" "$out/wire/points.csv" <<'PY'
+import csv, json, sys
+r = json.load(open(sys.argv[1]))
+w = r["sensors"]["wire"]
+assert w["coronal_lidar"]["state"] == "streaming", w["coronal_lidar"]
+assert w["spinning_lidar"]["malformed"] == 0 and w["spinning_lidar"]["packets"] > 1000, w
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) > 100000, len(rows)
+# Elevations are the C16's 16 angles; times increase packet by packet.
+assert {float(x["elevation_deg"]) for x in rows} <= {float(e) for e in range(-15, 16, 2)}
+times = [float(x["time_s"]) for x in rows if x["packet"] in ("0", "100")]
+assert max(times) > 0.1, max(times)
+PY
+echo "wire mission and lidar decode ok"

@@ -69,6 +69,25 @@ TEST(ZeroAllocation, SteadyStateLoopOfTheDefaultMissionAllocatesNothing) {
   }
 }
 
+// The wire-level mission: the Linux drivers (SCIP over a pty, UDP lidar with recvmmsg, MAVLink
+// over a pty) and the simulated devices feeding them.
+TEST(ZeroAllocation, WireLevelMissionAllocatesNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office-wire.yaml");
+  Runtime runtime(std::move(mission));
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
+  RunOptions options;
+  options.duration_s = 6.0;
+  options.seed = 1;
+  options.progress = false;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  const RunSummary summary = runtime.run(options, &hooks);
+  EXPECT_GE(summary.ticks, 1000U);
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
+}
+
 // The fault paths too: every kind of fault is injected, detected, logged and recovered from
 // (safe stops, drive loss and re-configuration over CANopen, malformed scans) without a single
 // allocation.

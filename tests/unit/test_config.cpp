@@ -158,8 +158,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"UnknownBackend", "robot/p3at_sim.yaml",
                 "      backend: sim\n      device: /dev/serial",
                 "      backend: hokuyo\n      device: /dev/serial",
-                "p3at_sim.yaml: robot.sensors.coronal_lidar.backend: expected one of: sim, got "
-                "'hokuyo'"},
+                "p3at_sim.yaml: robot.sensors.coronal_lidar.backend: expected one of: sim, wire, "
+                "got 'hokuyo'"},
+        BadCase{
+            "CameraHasNoWireBackend", "robot/p3at_sim.yaml",
+            "    rgbd:                       # D435-like colour + depth camera looking forward\n"
+            "      backend: sim",
+            "    rgbd:                       # D435-like colour + depth camera looking forward\n"
+            "      backend: wire",
+            "p3at_sim.yaml: robot.sensors.rgbd.backend: expected one of: sim, got 'wire'"},
         BadCase{"NodeIdRange", "robot/p3at_sim.yaml", "right: [3, 4]", "right: [3, 300]",
                 "p3at_sim.yaml: robot.drives.right[1]: expected a CANopen node id in [1, 127], "
                 "got '300'"},

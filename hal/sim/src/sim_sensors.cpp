@@ -232,7 +232,10 @@ core::Status SimSpinningLidar::read(LidarBatch& batch) {
   batch.sweep_complete = false;
   while (next_firing_ < due && batch.count + cfg_.channels <= capacity) {
     const std::int64_t f = next_firing_++;
-    const std::uint32_t az_index = static_cast<std::uint32_t>(f % firings_per_rev_);
+    const auto step_index = static_cast<std::uint32_t>(f % firings_per_rev_);
+    // Counter-clockwise, or clockwise seen from above as the real sensors turn.
+    const std::uint32_t az_index =
+        cfg_.clockwise ? (firings_per_rev_ - step_index) % firings_per_rev_ : step_index;
     const double ca = cos_az_[az_index], sa = sin_az_[az_index];
     core::Vec3 u{};
     if (level_) {
@@ -274,7 +277,7 @@ core::Status SimSpinningLidar::read(LidarBatch& batch) {
       p.ring = ch;
       p.azimuth_centideg = centideg;
     }
-    if (az_index + 1 == firings_per_rev_) {
+    if (step_index + 1 == firings_per_rev_) {
       batch.sweep_complete = true;
       break;  // a batch never spans two revolutions
     }

@@ -37,7 +37,7 @@ struct MountConfig {
 };
 
 struct ScannerConfig {
-  std::string backend;  // "sim" (Linux backends arrive with the sensor issue)
+  std::string backend;  // sim | wire (the Linux driver against the simulated device)
   std::string device;
   double rate_hz = 40.0;
   std::uint32_t steps = 1081;

@@ -37,6 +37,8 @@ struct RunOptions {
   bool stop_when_done = true;  // end when the route is done instead of at duration_s
   volatile std::sig_atomic_t* stats_request = nullptr;       // set by SIGUSR1, cleared here
   const volatile std::sig_atomic_t* stop_request = nullptr;  // set by SIGINT / SIGTERM
+  // A `backend: wire` spinning lidar's first seconds of packets go to this pcap file.
+  std::string lidar_capture;
 };
 
 struct MemoryRow {

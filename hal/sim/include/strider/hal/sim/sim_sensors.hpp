@@ -99,6 +99,9 @@ struct SimSpinningLidarConfig {
   core::Pose3 mount{};
   RangeNoise noise{};
   std::uint64_t seed = 2;
+  // The direction of rotation: counter-clockwise from above (false), or clockwise as a
+  // VLP-16 or C16 turns (the wire-level simulation's packets need the real order).
+  bool clockwise = false;
 };
 
 class SimSpinningLidar final : public SpinningLidar {
