@@ -141,6 +141,9 @@ hal::LaserScanner* WireSim::add_scanner(core::Arena& arena, const hal::Clock& cl
   return &*s.driver;
 }
 
+WireSim::Lidar::Lidar() = default;
+WireSim::ImuWire::ImuWire() = default;
+
 WireSim::Lidar::~Lidar() {
   if (tx >= 0) ::close(tx);
 }

@@ -86,6 +86,7 @@ class WireSim {
     std::optional<hal::scip::ScipScanner> driver;
   };
   struct Lidar {
+    Lidar();  // out of line: clang needs the member initialisers before optional<Lidar> is
     std::optional<hal::sim::SimLidarPacketizer> packetizer;
     int tx = -1;
     std::uint16_t to_port = 0;
@@ -98,6 +99,7 @@ class WireSim {
     ~Lidar();
   };
   struct ImuWire {
+    ImuWire();
     PtyPair pty;
     std::optional<hal::sim::SimMavlinkDevice> device;
     std::optional<hal::linux_backend::SerialPort> port;

@@ -270,7 +270,7 @@ LidarPoint to_point(const RawPoint& p, float elevation) {
 }
 
 bool PointConverter::init(core::Arena& arena) {
-  trig_ = arena.allocate<float>(2 * 36000);
+  trig_ = arena.allocate<float>(std::size_t{2} * 36000);
   if (trig_ == nullptr) return false;
   for (std::size_t a = 0; a < 36000; ++a) {
     const double rad = static_cast<double>(a) * 0.01 * kDegToRad;
@@ -288,7 +288,8 @@ void PointConverter::set_elevations(std::span<const float> deg) {
 }
 
 LidarPoint PointConverter::convert(const RawPoint& p) const {
-  const float c = trig_[2 * p.azimuth], s = trig_[2 * p.azimuth + 1];
+  const std::size_t at = std::size_t{2} * p.azimuth;
+  const float c = trig_[at], s = trig_[at + 1];
   const float xy = p.distance * cos_el_[p.ring];
   LidarPoint out{};
   out.x = xy * c;
