@@ -15,6 +15,7 @@
 #include "drive_test.hpp"
 #include "lidar_cli.hpp"
 #include "map_cli.hpp"
+#include "sensor_cli.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
@@ -34,6 +35,8 @@ constexpr const char* kUsage =
     "  sim-drives  simulated motor controllers on a real CAN interface (a drive-test peer)\n"
     "  map         build an occupancy map from a keyframe file (poses + map points)\n"
     "  lidar       decode a spinning-lidar capture (pcap) into points as CSV\n"
+    "  sensor-check  read a real Hokuyo, IMU or spinning lidar for a few seconds and report\n"
+    "  sim-sensor  a simulated Hokuyo / flight controller / lidar on a real pty, tty or UDP\n"
     "  version     print the version and build\n"
     "\n"
     "`strider <command> --help` describes each command.\n";
@@ -298,6 +301,8 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   if (cmd == "sim-drives") return cmd_sim_drives(argc - 2, argv + 2, out, err, signals);
   if (cmd == "map") return cmd_map(argc - 2, argv + 2, out, err);
   if (cmd == "lidar") return cmd_lidar(argc - 2, argv + 2, out, err);
+  if (cmd == "sensor-check") return cmd_sensor_check(argc - 2, argv + 2, out, err, signals);
+  if (cmd == "sim-sensor") return cmd_sim_sensor(argc - 2, argv + 2, out, err, signals);
   std::fprintf(err, "strider: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

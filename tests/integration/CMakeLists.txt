@@ -10,8 +10,8 @@ endif()
 
 # The wire-level mission: a short run in every build; the whole mission against the direct
 # simulation's detections in host-speed builds.
-strider_test(strider_integration_wire SOURCES test_wire.cpp LIBS strider::app yaml-cpp
-  LABELS integration)
+strider_test(strider_integration_wire SOURCES test_wire.cpp
+  LIBS strider::app strider::hal_linux strider::hal_lidar yaml-cpp LABELS integration)
 if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(strider_integration_wire PRIVATE STRIDER_WIRE_FULL_MISSION=1)
 else()

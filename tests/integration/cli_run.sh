@@ -150,3 +150,38 @@ times = [float(x["time_s"]) for x in rows if x["packet"] in ("0", "100")]
 assert max(times) > 0.1, max(times)
 PY
 echo "wire mission and lidar decode ok"
+
+# Bench tools: each simulated sensor on a real link (a pty, loopback UDP), read back by
+# sensor-check with the Linux drivers, as a user brings a sensor up.
+"$strider" sim-sensor scip --seconds 8 > "$out/sim-scip.out" 2>&1 &
+sim=$!
+for _ in $(seq 50); do grep -q "pty=" "$out/sim-scip.out" && break; sleep 0.1; done
+pty="$(sed -n 's/^sim-sensor scip pty=//p' "$out/sim-scip.out")"
+"$strider" sensor-check scip --device "$pty" --seconds 2 > "$out/check-scip.out"
+grep -q '^scip state=streaming vendor="Hokuyo' "$out/check-scip.out"
+grep -q "^scip .*ares=1440 amin=0 amax=1080 afrt=540 scan_rpm=2400" "$out/check-scip.out"
+grep -Eq "^scip scans=[1-9][0-9]+ rate_hz=(39|40|41)\." "$out/check-scip.out" || { cat "$out/check-scip.out"; exit 1; }
+kill "$sim"; wait "$sim" || true
+"$strider" sim-sensor mavlink --seconds 8 > "$out/sim-mav.out" 2>&1 &
+sim=$!
+for _ in $(seq 50); do grep -q "pty=" "$out/sim-mav.out" && break; sleep 0.1; done
+pty="$(sed -n 's/^sim-sensor mavlink pty=//p' "$out/sim-mav.out")"
+"$strider" sensor-check mavlink --device "$pty" --seconds 2 > "$out/check-mav.out"
+grep -q "^mavlink system=1 imu_message=105 .*interval_acks=2" "$out/check-mav.out" || { cat "$out/check-mav.out"; exit 1; }
+grep -Eq "^mavlink samples=[1-9][0-9]+ .*mean_accel_norm=9\.8" "$out/check-mav.out"
+kill "$sim"; wait "$sim" || true
+"$strider" sensor-check lidar --model c16 --port 23681 --source 127.0.0.1 --seconds 2 > "$out/check-lidar.out" &
+chk=$!
+sleep 0.3
+"$strider" sim-sensor lidar --to 127.0.0.1:23681 --seconds 2.5 > /dev/null
+wait "$chk"
+grep -Eq "^lidar packets=[1-9][0-9]+ .*sweeps=[1-9]" "$out/check-lidar.out" || { cat "$out/check-lidar.out"; exit 1; }
+grep -q "rejected_length=0 .*kernel_drops=0 late_points=0" "$out/check-lidar.out"
+# Nothing there: exit 1 and the reason.
+set +e
+"$strider" sensor-check scip --device "$out/no-such-tty" --seconds 0.5 > /dev/null 2> "$out/check-none.err"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || { echo "sensor-check on a missing device: exit $rc"; exit 1; }
+grep -q "no-such-tty: No such file or directory" "$out/check-none.err"
+echo "sensor-check and sim-sensor ok"

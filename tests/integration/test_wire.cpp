@@ -9,15 +9,27 @@
 #include <filesystem>
 #include <string>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <vector>
+
 #include "strider/app/config.hpp"
 #include "strider/app/runtime.hpp"
+#include "strider/core/arena.hpp"
+#include "strider/hal/lidar/packets.hpp"
+#include "strider/hal/lidar/pcap.hpp"
+#include "strider/hal/linux/linux_clock.hpp"
+#include "strider/hal/linux/udp_lidar.hpp"
 
 namespace strider::app {
 namespace {
 
 namespace fs = std::filesystem;
 
-YAML::Node run(const char* file, double seconds, bool capture = false) {
+YAML::Node run(const char* file, double seconds, const std::string& capture = {}) {
   MissionConfig mission =
       load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/" + file);
   Runtime runtime(std::move(mission));
@@ -29,20 +41,80 @@ YAML::Node run(const char* file, double seconds, bool capture = false) {
   options.duration_s = seconds;
   options.seed = 1;
   options.progress = false;
-  if (capture) options.lidar_capture = (dir / "lidar.pcap").string();
+  options.lidar_capture = capture;
   const RunSummary summary = runtime.run(options);
   const std::string path = (dir / "report.json").string();
   EXPECT_TRUE(runtime.write_report(path, options, summary, err)) << err.text;
   YAML::Node report = YAML::LoadFile(path);
-  if (capture) {
-    EXPECT_GT(fs::file_size(dir / "lidar.pcap"), 100'000U);  // 2 s of packets
-  }
   fs::remove_all(dir);
   return report;
 }
 
+// Replays a capture's data packets over loopback UDP into the driver; returns the points it
+// decoded, and the points the decoder finds in the capture directly.
+void replay(const std::string& pcap, std::uint64_t& replayed, std::uint64_t& direct) {
+  hal::linux_backend::LinuxClock clock;
+  core::Arena arena("replay");
+  hal::linux_backend::UdpLidarConfig cfg;
+  cfg.decoder.model = hal::lidar::Model::kC16;
+  cfg.bind_address = "127.0.0.1";
+  cfg.data_port = 0;
+  cfg.sensor_address = "127.0.0.1";
+  cfg.ring_packets = 512;
+  cfg.max_points_per_batch = 16 * 1800;
+  hal::linux_backend::UdpSpinningLidar lidar(cfg, clock);
+  ASSERT_TRUE(lidar.init(arena).is_ok()) << lidar.error();
+  const int tx = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  to.sin_port = htons(lidar.data_port());
+  hal::lidar::PcapReader reader;
+  std::string error;
+  ASSERT_TRUE(reader.open(pcap, error)) << error;
+  std::vector<hal::LidarPoint> points(16 * 1800);
+  std::vector<hal::lidar::RawPoint> raw(hal::lidar::kPointsPerPacket);
+  const auto drain = [&] {
+    for (;;) {
+      hal::LidarBatch b;
+      b.points = points;
+      if (!lidar.read(b).is_ok()) break;
+      replayed += b.count;
+    }
+  };
+  hal::lidar::Datagram d;
+  int sent = 0;
+  while (reader.next(d)) {
+    hal::lidar::PacketInfo info;
+    std::size_t n = 0;
+    ASSERT_EQ(hal::lidar::decode_packet(d.payload, cfg.decoder, info, raw, n),
+              hal::lidar::PacketError::kNone);
+    direct += n;
+    ASSERT_EQ(::sendto(tx, d.payload.data(), d.payload.size(), 0, reinterpret_cast<sockaddr*>(&to),
+                       sizeof to),
+              static_cast<ssize_t>(d.payload.size()));
+    if (++sent % 64 == 0) drain();  // well inside the socket buffer
+  }
+  drain();
+  ::close(tx);
+  EXPECT_GT(sent, 1000);  // 2 s at ~750 packets/s
+  EXPECT_EQ(lidar.counters().packets, static_cast<std::uint64_t>(sent));
+  EXPECT_EQ(lidar.counters().kernel_drops, 0U);
+  EXPECT_EQ(lidar.counters().late_points, 0U);
+}
+
 TEST(Wire, EveryLinkCarriesItsProtocolCleanly) {
-  const YAML::Node r = run("office-wire.yaml", 8.0, true);
+  char tmpl[] = "/tmp/strider_wire_cap_XXXXXX";
+  const fs::path cap_dir = mkdtemp(tmpl);
+  const std::string capture = (cap_dir / "lidar.pcap").string();
+  const YAML::Node r = run("office-wire.yaml", 8.0, capture);
+  // The capture the wire lidar left, replayed over loopback UDP into the driver, gives every
+  // point the decoder finds in it (the last, unfinished sweep's included).
+  std::uint64_t replayed = 0, direct = 0;
+  replay(capture, replayed, direct);
+  EXPECT_GT(direct, 400'000U);
+  EXPECT_EQ(replayed, direct);
+  fs::remove_all(cap_dir);
   const YAML::Node w = r["sensors"]["wire"];
   ASSERT_TRUE(w) << "no wire section in the report";
   for (const char* name : {"coronal_lidar", "horizontal_lidar"}) {

@@ -3,7 +3,9 @@
 // mapping, source choice and reconnection.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "memory_stream.hpp"
@@ -224,6 +226,37 @@ TEST(Mavlink, ByteAtATimeEqualsOneBlock) {
   }
   EXPECT_EQ(a, 20U);
   EXPECT_EQ(b, 20U);
+}
+
+// ---------------------------------------------------------------------------- device time
+
+TEST(DeviceClock, FollowsTheFastestPathAndADriftingClock) {
+  DeviceClock dc;
+  // The device clock runs 100 ppm slow against the host; delays are 1 ms plus spikes of 20 ms.
+  core::TimeNs worst = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const core::TimeNs host = core::from_seconds(10.0) + core::from_ms(5) * i;
+    const auto device = static_cast<core::TimeNs>(
+        static_cast<double>(host - core::from_seconds(10.0)) * (1.0 - 1e-4));
+    const core::TimeNs delay = core::from_ms(1) + (i % 37 == 0 ? core::from_ms(20) : 0);
+    const core::TimeNs mapped = dc.observe(device, host + delay);
+    if (i > 100) worst = std::max(worst, std::abs(mapped - host - core::from_ms(1)));
+  }
+  // Over 100 s the clocks part by 10 ms; the estimate stays within 50 us of the fast path.
+  EXPECT_LT(worst, core::from_us(50));
+}
+
+TEST(DeviceClock, UnwrapsCountersAndSeesRestarts) {
+  DeviceClock dc(DeviceClockConfig{2e-4, core::from_ms(1 << 24), core::from_seconds(1.0)});
+  const core::TimeNs wrap = core::from_ms(1 << 24);
+  EXPECT_EQ(dc.unwrap(wrap - core::from_ms(10)), wrap - core::from_ms(10));
+  EXPECT_EQ(dc.unwrap(core::from_ms(15)), wrap + core::from_ms(15));  // past the wrap
+  EXPECT_EQ(dc.unwrap(core::from_ms(40)), wrap + core::from_ms(40));
+  DeviceClock r;
+  (void)r.observe(core::from_seconds(100.0), core::from_seconds(200.0));
+  (void)r.observe(core::from_seconds(0.5), core::from_seconds(201.0));  // the device rebooted
+  EXPECT_EQ(r.restarts(), 1U);
+  EXPECT_EQ(r.to_host(core::from_seconds(1.5)), core::from_seconds(202.0));
 }
 
 // ---------------------------------------------------------------------------- the driver

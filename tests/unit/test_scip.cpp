@@ -2,8 +2,11 @@
 // and the UTM-30LX's real PP answer), every bad input of drivers.md, and the scanner driver
 // against the simulated device: in memory for the state machine and its faults, and through a
 // real pty pair for the tty transport.
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -275,6 +278,8 @@ struct Bench {
     scanner = std::make_unique<ScipScanner>(sc, *link, clock);
     EXPECT_TRUE(scanner->init(arena, utm30()));
   }
+  std::vector<float> intensities = std::vector<float>(1081);
+  std::vector<core::TimeNs> cast_times;  // when the device cast each scan read
   // Runs for `seconds` in 1 ms steps; returns the scans read.
   int run(double seconds, std::vector<LaserScan>* got = nullptr) {
     int scans = 0;
@@ -283,8 +288,10 @@ struct Bench {
       clock.advance(core::from_ms(1));
       LaserScan s;
       s.ranges = ranges;
+      s.intensities = intensities;
       if (scanner->read_scan(s).is_ok()) {
         ++scans;
+        cast_times.push_back(dev->last_scan_time());
         if (got != nullptr) got->push_back(s);
       }
     }
@@ -319,6 +326,13 @@ TEST(ScipScanner, ConnectsStreamsAndStampsTheFirstStep) {
     EXPECT_NEAR(static_cast<double>(got[i].stamp - got[i - 1].stamp), 25e6, 1.1e6);
   }
   EXPECT_NEAR(static_cast<double>(b.scanner->time_offset() - core::from_seconds(50.0)), 0.0, 1.1e6);
+  // Each stamp is the host time the scan's ranges were taken (the device cast them then and
+  // stamped its rear 3.125 ms before): the TM offset, the unwrap and the rear-to-step-0 shift
+  // together, within the 1 ms resolution of the timestamp and the round trips.
+  ASSERT_EQ(b.cast_times.size(), got.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_NEAR(static_cast<double>(got[i].stamp - b.cast_times[i]), 0.0, 1.6e6) << i;
+  }
   const ScipCounters& c = b.scanner->counters();
   EXPECT_EQ(c.connects, 1U);
   EXPECT_EQ(c.bad_checksum + c.bad_length + c.bad_status + c.timeouts, 0U);
@@ -420,12 +434,76 @@ TEST(ScipScanner, TimestampWrapKeepsStampsMonotonic) {
   EXPECT_EQ(b.scanner->counters().timestamp_wraps, 1U);
 }
 
+TEST(ScipScanner, IntensityWithMe) {
+  ScipScannerConfig cfg;
+  cfg.intensity = true;
+  Bench b({}, cfg);
+  EXPECT_GT(b.run(1.0), 30);
+  EXPECT_TRUE(b.scanner->info().has_intensities);
+  EXPECT_FLOAT_EQ(b.intensities[0], 500.0F);  // what the source put there
+  EXPECT_FLOAT_EQ(b.intensities[1080], 500.0F);
+  EXPECT_GE(b.ranges[5], 1.0F);
+  EXPECT_EQ(b.scanner->counters().bad_length, 0U);
+}
+
 TEST(ScipScanner, PolledGdScans) {
   ScipScannerConfig cfg;
   cfg.continuous = false;
   Bench b({}, cfg);
   EXPECT_GT(b.run(1.0), 100);  // GD answers at once: as fast as the loop asks
   EXPECT_EQ(b.scanner->counters().bad_length, 0U);
+}
+
+TEST(ScipScanner, OverTcpAsAnEthernetModel) {
+  // A TCP server on loopback plays the Ethernet Hokuyo (port 10940 on the real one).
+  const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(server, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  ASSERT_EQ(::bind(server, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(server, 1), 0);
+  ASSERT_EQ(::getsockname(server, reinterpret_cast<sockaddr*>(&a), &len), 0);
+  linux_backend::LinuxClock clock;
+  Ramp ramp;
+  sim::SimScipDevice dev({}, clock, &ramp);
+  linux_backend::TcpStream link("127.0.0.1", ntohs(a.sin_port));
+  core::Arena arena("t");
+  ScipScanner scanner({}, link, clock);
+  ASSERT_TRUE(scanner.init(arena, utm30()));
+  std::vector<float> ranges(1081);
+  scanner.poll();  // connects (the backlog accepts it before accept() runs)
+  const int peer = ::accept4(server, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+  ASSERT_GE(peer, 0);
+  int scans = 0;
+  std::uint8_t buf[8192];
+  const core::TimeNs end = clock.now() + core::from_seconds(1.5);
+  while (clock.now() < end) {
+    for (;;) {
+      const ssize_t n = ::read(peer, buf, sizeof buf);
+      if (n <= 0) break;
+      dev.receive({buf, static_cast<std::size_t>(n)});
+    }
+    const std::size_t out = dev.transmit(buf);
+    if (out > 0) {
+      ASSERT_EQ(::send(peer, buf, out, MSG_NOSIGNAL), static_cast<ssize_t>(out));
+    }
+    usleep(500);
+    LaserScan s;
+    s.ranges = ranges;
+    if (scanner.read_scan(s).is_ok()) ++scans;
+  }
+  EXPECT_GT(scans, 25);
+  EXPECT_EQ(scanner.state(), ScipState::kStreaming);
+  // The sensor closes the connection (a power cycle): the driver sees the end and reconnects.
+  ::close(peer);
+  for (int i = 0; i < 100 && scanner.counters().link_lost == 0; ++i) {
+    usleep(1000);
+    scanner.poll();
+  }
+  EXPECT_EQ(scanner.counters().link_lost, 1U);
+  ::close(server);
 }
 
 TEST(ScipScanner, ThroughAPtyWithTheTtyTransport) {

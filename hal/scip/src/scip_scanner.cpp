@@ -53,7 +53,7 @@ ScipScanner::ScipScanner(const ScipScannerConfig& cfg, ByteStream& link, const C
 
 bool ScipScanner::init(core::Arena& arena, const LaserScannerInfo& expected) {
   info_ = expected;
-  cfg_.expected_steps = expected.steps;
+  if (cfg_.expected_steps != 0) cfg_.expected_steps = expected.steps;
   const std::size_t n = expected.steps;
   return n > 0 && ranges_.init(arena, n) && ranges_.resize(n) && work_ranges_.init(arena, n) &&
          work_ranges_.resize(n) && intensities_.init(arena, n) && intensities_.resize(n) &&
@@ -247,8 +247,10 @@ void ScipScanner::on_reply(const Reply& r, core::TimeNs now) {
       request_.cluster = 1;
       request_.chars = 3;
       request_.intensity = cfg_.intensity;
-      if (request_.count() != cfg_.expected_steps || request_.end > model_.amax ||
-          request_.start < model_.amin) {
+      // expected_steps 0 takes whatever the sensor measures, up to the buffers' size.
+      const bool steps_ok = cfg_.expected_steps == 0 ? request_.count() <= ranges_.size()
+                                                     : request_.count() == cfg_.expected_steps;
+      if (!steps_ok || request_.end > model_.amax || request_.start < model_.amin) {
         ++counters_.bad_status;
         lose_link(now, "PP: the sensor's steps differ from the robot file's");
         return;

@@ -1,6 +1,7 @@
 #include "strider/hal/sim/sim_scip.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -241,8 +242,17 @@ void SimScipDevice::put_scan(bool continuous_reply, std::uint32_t remaining) {
     put_line(echo, echo_n_);
   }
   put_status(continuous_reply ? "99" : "00");
+  // The ranges were cast now, as if the whole turn were one instant: the sensor's timestamp is
+  // taken at its rear, so it is set that much earlier than the first requested step.
+  const scip::SensorModel& m = cfg_.model;
+  const double period_ms = 60000.0 / m.scan_rpm;
+  const double rear = static_cast<double>(m.afrt) - m.ares / 2.0;
+  const auto lead_ms = static_cast<std::int64_t>(
+      std::lround((static_cast<double>(req_.start) - rear) / m.ares * period_ms));
+  const std::int64_t stamp = static_cast<std::int64_t>(sensor_ms()) - lead_ms;
+  const auto wrap = static_cast<std::int64_t>(scip::kTimestampWrap);
   char ts[4];
-  scip::encode(sensor_ms(), 4, ts);
+  scip::encode(static_cast<std::uint32_t>(((stamp % wrap) + wrap) % wrap), 4, ts);
   put_sum_line(ts, 4);
   // Values, 64 characters per line; a value may wrap onto the next line.
   char data[kMaxSteps * 6];
@@ -278,6 +288,7 @@ void SimScipDevice::put_scan(bool continuous_reply, std::uint32_t remaining) {
   }
   put("\n", 1);
   ++scans_sent_;
+  last_scan_time_ = clock_.now();
 }
 
 void SimScipDevice::emit_due() {

@@ -26,8 +26,10 @@
 namespace strider::hal::scip {
 
 struct ScipScannerConfig {
-  std::uint32_t expected_steps = 1081;  // from the robot file; PP must agree
-  std::uint32_t start_step = 0;         // 0 and 0: AMIN..AMAX
+  // From the robot file; PP must agree. 0: whatever the sensor measures (AMIN..AMAX), up to
+  // the steps init() sized the buffers for (a bench check of an unknown model).
+  std::uint32_t expected_steps = 1081;
+  std::uint32_t start_step = 0;  // 0 and 0: AMIN..AMAX
   std::uint32_t end_step = 0;
   bool intensity = false;               // ME instead of MD
   bool continuous = true;               // MD stream; false: one GD per scan

@@ -54,6 +54,8 @@ class SimScipDevice {
   [[nodiscard]] std::uint64_t scans_sent() const { return scans_sent_; }
   [[nodiscard]] std::uint64_t commands() const { return commands_; }
   [[nodiscard]] std::uint32_t sensor_ms() const;
+  // The host time of the last scan's data (when its ranges were cast).
+  [[nodiscard]] core::TimeNs last_scan_time() const { return last_scan_time_; }
 
  private:
   void command(const char* line, std::size_t n);
@@ -94,6 +96,7 @@ class SimScipDevice {
   std::uint32_t corrupt_ = 0;
   std::uint64_t scans_sent_ = 0;
   std::uint64_t commands_ = 0;
+  core::TimeNs last_scan_time_ = 0;
   std::uint32_t mm_[kMaxSteps] = {};
   std::uint32_t intensity_[kMaxSteps] = {};
 };
