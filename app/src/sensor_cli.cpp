@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
@@ -216,7 +217,7 @@ int check_scip(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
       "scip scans=%llu rate_hz=%.2f invalid_share=%.3f time_offset_ms=%.3f bad_checksum=%llu "
       "bad_length=%llu bad_character=%llu bad_timestamp=%llu bad_status=%llu stale_replies=%llu "
       "timeouts=%llu silences=%llu restarts=%llu link_lost=%llu open_failures=%llu "
-      "scip11_switches=%llu time_adjust_exits=%llu\n",
+      "scip11_switches=%llu time_adjust_exits=%llu connects=%llu\n",
       static_cast<unsigned long long>(scans),
       span > 0 ? static_cast<double>(scans - 1) / span : 0.0,
       returns > 0 ? static_cast<double>(invalid) / static_cast<double>(returns) : 0.0,
@@ -231,7 +232,8 @@ int check_scip(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
       static_cast<unsigned long long>(c.link_lost),
       static_cast<unsigned long long>(c.open_failures),
       static_cast<unsigned long long>(c.scip11_switches),
-      static_cast<unsigned long long>(c.time_adjust_exits));
+      static_cast<unsigned long long>(c.time_adjust_exits),
+      static_cast<unsigned long long>(c.connects));
   if (scans == 0) {
     const std::string detail = error_of(*link);
     std::fprintf(err, "strider sensor-check: no scans from the scanner: %s%s%s\n",
@@ -468,15 +470,49 @@ int open_device_end(const Options& o, const char* kind, std::FILE* out, std::FIL
   return fd;
 }
 
+// Raw mode on a tty handle.
+void make_raw(int fd) {
+  termios t{};
+  if (::tcgetattr(fd, &t) == 0) {
+    ::cfmakeraw(&t);
+    (void)::tcsetattr(fd, TCSANOW, &t);
+  }
+}
+
+// Serves the device on the link until the time is up. A given tty that hangs up (a USB
+// gadget's port when the cable is pulled) is reopened: the sensor itself keeps running.
 template <class Device>
-int serve(int fd, Device& dev, double seconds, const CliSignals& signals, const hal::Clock& clock) {
+int serve(int fd, const std::string& tty, Device& dev, double seconds, const CliSignals& signals,
+          const hal::Clock& clock) {
   const core::TimeNs end = clock.now() + core::from_seconds(seconds);
   std::uint8_t buf[8192];
   while (clock.now() < end && !stopped(signals)) {
+    if (fd < 0) {
+      fd = ::open(tty.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+      if (fd < 0) {
+        usleep(100000);
+        continue;
+      }
+      make_raw(fd);
+    }
+    bool hung_up = false;
     for (;;) {
       const ssize_t n = ::read(fd, buf, sizeof buf);
-      if (n <= 0) break;
-      dev.receive({buf, static_cast<std::size_t>(n)});
+      if (n > 0) {
+        dev.receive({buf, static_cast<std::size_t>(n)});
+        continue;
+      }
+      if (n < 0 && errno == EIO) hung_up = true;
+      if (n == 0) {
+        pollfd p{fd, POLLIN, 0};
+        hung_up = ::poll(&p, 1, 0) == 1 && (p.revents & (POLLHUP | POLLERR)) != 0;
+      }
+      break;
+    }
+    if (hung_up && !tty.empty()) {
+      ::close(fd);
+      fd = -1;
+      continue;
     }
     const std::size_t n = dev.transmit(buf);
     std::size_t done = 0;
@@ -487,7 +523,7 @@ int serve(int fd, Device& dev, double seconds, const CliSignals& signals, const 
     }
     usleep(1000);
   }
-  ::close(fd);
+  if (fd >= 0) ::close(fd);
   return 0;
 }
 
@@ -589,7 +625,7 @@ int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE*
     if (fd < 0) return 1;
     Room room;
     hal::sim::SimScipDevice dev({}, clock, &room);
-    return serve(fd, dev, o.seconds, signals, clock);
+    return serve(fd, o.tty, dev, o.seconds, signals, clock);
   }
   if (kind == "mavlink") {
     const int fd = open_device_end(o, "mavlink", out, err);
@@ -597,7 +633,7 @@ int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE*
     RestingImu imu(clock);
     hal::sim::SimBody body;
     hal::sim::SimMavlinkDevice dev({}, clock, imu, body);
-    return serve(fd, dev, o.seconds, signals, clock);
+    return serve(fd, o.tty, dev, o.seconds, signals, clock);
   }
   if (kind == "lidar") return sim_lidar(o, out, err, signals);
   return usage(err, "sim-sensor", "unknown sensor kind '" + kind + "' (scip, mavlink, lidar)");

@@ -226,6 +226,37 @@ def check_odrive(c, b, nodes):
                 json.dumps(rep["safety"]))
 
 
+def scip_fields(text):
+    out = {}
+    for line in text.splitlines():
+        if line.startswith("scip "):
+            for tok in line.split()[1:]:
+                if "=" in tok:
+                    k, v = tok.split("=", 1)
+                    out[k] = v.strip('"')
+    return out
+
+
+def check_usbacm(c, b):
+    first = b.get("acm1", "")
+    f = scip_fields(first)
+    c.check("exit 0" in first and f.get("state") == "streaming",
+            "usbacm: the SCIP driver streams from the USB gadget through /dev/ttyACM0", first[-400:])
+    c.check(f.get("vendor", "").startswith("Hokuyo") and f.get("ares") == "1440"
+            and f.get("amax") == "1080",
+            "usbacm: VV and PP answered over USB", first[-400:])
+    scans = int(f.get("scans", "0"))
+    c.check(scans >= 60, f"usbacm: at least 60 scans in 4 s ({scans})", first[-400:])
+    bad = sum(int(f.get(k, "1")) for k in ("bad_checksum", "bad_length", "bad_character", "bad_status"))
+    c.check(bad == 0, "usbacm: no corrupt scans over USB", first[-400:])
+    second = b.get("acm2", "")
+    g = scip_fields(second)
+    c.check("exit 0" in second and g.get("state") == "streaming"
+            and int(g.get("link_lost", "0")) >= 1 and int(g.get("connects", "0")) >= 2,
+            "usbacm: unplugged and plugged back in, the driver reconnects and streams again",
+            second[-400:])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--console", required=True)
@@ -244,6 +275,8 @@ def main():
         med, mx = check_cia402(c, b, [1, 2, 3, 4], args.presses, args.arch == "arm64")
     if "odrive" in args.scenarios.split():
         check_odrive(c, b, [0, 1, 2, 3])
+    if "usbacm" in args.scenarios.split():
+        check_usbacm(c, b)
     fmt = (lambda v: "na" if v is None else f"{v:.0f}")
     print(f"target tests={c.n} failed={c.failed} estop_median_us={fmt(med)} estop_max_us={fmt(mx)}")
     return 0 if c.failed == 0 else 1

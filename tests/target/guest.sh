@@ -7,6 +7,10 @@
 #            drives' process is frozen (heartbeat loss), then vcan0 goes down / is deleted and
 #            re-created (link loss, ENODEV)
 #   odrive   the same stack with the ODrive CANSimple protocol (amd64)
+#   usbacm   a USB gadget (dummy_hcd, configfs ACM function) whose device side runs a simulated
+#            Hokuyo (strider-drive sim-sensor scip on /dev/ttyGS0), read by the SCIP driver
+#            through the host side's CDC-ACM tty (strider-drive sensor-check on /dev/ttyACM0);
+#            then unplugged and plugged back in under the running driver
 # Results go to the console as gzip + base64 blocks between markers; the host checks them.
 # /etc/target.conf sets ARCH, PRESSES, SCENARIOS.
 . /etc/target.conf
@@ -131,6 +135,64 @@ run_odrive() {
   emit wire-odrive /tmp/wire-od.log
   emit report-odrive /tmp/od/drive_report.json
   emit odlog /tmp/od.log
+}
+
+# A USB gadget on the dummy controller: the Hokuyo's vendor id and strings, one ACM function.
+# Its device side is /dev/ttyGS0; the same kernel's host side enumerates it as /dev/ttyACM0.
+gadget=/sys/kernel/config/usb_gadget/hokuyo
+usb_gadget() {
+  case "$1" in
+    up)
+      mount -t configfs none /sys/kernel/config 2>/dev/null
+      mkdir -p "$gadget/strings/0x409" "$gadget/configs/c.1/strings/0x409" \
+        "$gadget/functions/acm.usb0" || return 1
+      echo 0x15d1 > "$gadget/idVendor"
+      echo 0x0000 > "$gadget/idProduct"
+      echo "Hokuyo Data Flex for USB" > "$gadget/strings/0x409/manufacturer"
+      echo "URG-Series USB Driver" > "$gadget/strings/0x409/product"
+      echo "H0000001" > "$gadget/strings/0x409/serialnumber"
+      echo "ACM" > "$gadget/configs/c.1/strings/0x409/configuration"
+      ln -s "$gadget/functions/acm.usb0" "$gadget/configs/c.1/" || return 1
+      ls /sys/class/udc > /tmp/udc
+      [ -s /tmp/udc ] || return 1
+      cat /tmp/udc > "$gadget/UDC"
+      ;;
+    unplug) echo "" > "$gadget/UDC" ;;
+    plug) cat /tmp/udc > "$gadget/UDC" ;;
+  esac
+}
+
+# usbacm: the SCIP driver reads a simulated Hokuyo through the kernel's USB stack (CDC-ACM);
+# then the device is unplugged and plugged back in while the driver reads it.
+run_usbacm() {
+  if ! usb_gadget up; then
+    echo "===SETUP-FAILED usb-gadget==="
+    return
+  fi
+  for _ in 1 2 3 4 5 6 7 8 9 10; do
+    [ -e /dev/ttyACM0 ] && [ -e /dev/ttyGS0 ] && break
+    sleep 0.5
+  done
+  say "usb: $(ls /dev/ttyACM* /dev/ttyGS* 2>&1 | tr '\n' ' ')"
+  strider-drive sim-sensor scip --tty /dev/ttyGS0 > /tmp/simscip.log 2>&1 &
+  sim=$!
+  sleep 0.5
+  strider-drive sensor-check scip --device /dev/ttyACM0 --seconds 4 > /tmp/acm1.out 2>&1
+  echo "exit $?" >> /tmp/acm1.out
+  strider-drive sensor-check scip --device /dev/ttyACM0 --seconds 9 > /tmp/acm2.out 2>&1 &
+  chk=$!
+  sleep 3
+  echo "===MARK usb-unplug==="
+  usb_gadget unplug
+  sleep 1
+  usb_gadget plug
+  wait $chk
+  echo "exit $?" >> /tmp/acm2.out
+  kill -TERM $sim
+  wait $sim
+  emit acm1 /tmp/acm1.out
+  emit acm2 /tmp/acm2.out
+  emit simscip /tmp/simscip.log
 }
 
 for s in $SCENARIOS; do

@@ -40,13 +40,13 @@ case "$arch" in
     sysroot="${STRIDER_SYSROOT:-/var/cache/strider/sysroot-arm64}"
     busybox="$sysroot/bin/busybox" candump="$sysroot/usr/bin/candump"
     libdirs=("$sysroot/lib/aarch64-linux-gnu" "$sysroot/usr/lib/aarch64-linux-gnu")
-    robot="$here/robot_arm64.yaml" scenarios="cia402"
+    robot="$here/robot_arm64.yaml" scenarios="cia402 usbacm"
     ;;
   amd64)
     qemu=qemu-system-x86_64 qemu_pkg=qemu-system-x86 console=ttyS0
     sysroot="" busybox=/bin/busybox candump=/usr/bin/candump
     libdirs=(/lib/x86_64-linux-gnu /usr/lib/x86_64-linux-gnu)
-    robot="$here/robot_amd64.yaml" scenarios="cia402 odrive" presses=0
+    robot="$here/robot_amd64.yaml" scenarios="cia402 odrive usbacm" presses=0
     ;;
   *) echo "run.sh: --arch arm64 or amd64" >&2; exit 2 ;;
 esac
@@ -119,6 +119,18 @@ for mod in vcan can-raw; do
   done
 done
 [ -s "$root/modules.order" ] || skip "no SocketCAN modules (vcan, can-raw) in $deb"
+# USB without hardware: the dummy host / device controller pair, the gadget framework with
+# its ACM function (configfs) and the host's CDC-ACM driver: a Hokuyo-like USB serial device.
+for mod in configfs dummy_hcd usb_f_acm cdc_acm; do
+  deps="$(modprobe -d "$kroot" -S "$kver" --show-depends "$mod" 2>/dev/null)" ||
+    skip "kernel module $mod missing in $deb (the usbacm scenario needs it)"
+  for ko in $(echo "$deps" | awk '$1 == "insmod" {print $2}'); do
+    name="$(basename "$ko")"
+    grep -qx "$name" "$root/modules.order" && continue
+    cp "$ko" "$root/modules/$name"
+    echo "$name" >> "$root/modules.order"
+  done
+done
 
 cp "$robot" "$root/robot.yaml"
 cp "$here/robot_odrive.yaml" "$root/robot_odrive.yaml"
