@@ -22,6 +22,7 @@
 #include "strider/hal/linux/byte_streams.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
 #include "strider/hal/linux/udp_lidar.hpp"
+#include "strider/hal/linux/v4l2_capture.hpp"
 #include "strider/hal/mavlink/mavlink_imu.hpp"
 #include "strider/hal/scip/scip_scanner.hpp"
 #include "strider/hal/sim/sim_body.hpp"
@@ -38,6 +39,8 @@ constexpr const char* kCheckUsage =
     "       strider sensor-check mavlink (--device TTY [--baud N] | --udp PORT) [--seconds S]\n"
     "       strider sensor-check lidar --model vlp16|c16 [--port N] [--device-port N]\n"
     "                                  [--source IP] [--seconds S]\n"
+    "       strider sensor-check camera --device /dev/videoN [--format YUYV|MJPG|Z16|Y16]\n"
+    "                                   [--width W] [--height H] [--seconds S] [--vivid-faults]\n"
     "\n"
     "Reads the sensor with Strider's own driver for S seconds (default 5) and prints its\n"
     "identity, its rate and every failure counter (docs/sensors.md). Exit 0 when data came,\n"
@@ -45,7 +48,10 @@ constexpr const char* kCheckUsage =
     "  scip     a Hokuyo: USB tty (/dev/serial/by-id/... or /dev/ttyACM0) or an Ethernet model\n"
     "           (192.168.0.10:10940); --steps 0 (default) takes the sensor's AMIN..AMAX\n"
     "  mavlink  a flight controller's IMU: serial (default 921600 baud) or UDP (listen port)\n"
-    "  lidar    a VLP-16 / C16 on UDP (default port 2368; C16 DIFOP on --device-port 2369)\n";
+    "  lidar    a VLP-16 / C16 on UDP (default port 2368; C16 DIFOP on --device-port 2369)\n"
+    "  camera   a V4L2 capture node streaming with mmap (default YUYV 640x480); --vivid-faults\n"
+    "           drives the vivid test driver's error injection (error frames, dropped buffers,\n"
+    "           a disconnect) while it streams\n";
 
 constexpr const char* kSimUsage =
     "usage: strider sim-sensor scip [--tty PATH] [--seconds S]\n"
@@ -91,6 +97,9 @@ struct Options {
   double device_port = 0;
   bool intensity = false;
   bool seconds_given = false;
+  bool vivid_faults = false;
+  std::string format = "YUYV";
+  double width = 640, height = 480;
 };
 
 // Parses the options after the kind; returns 0 or the usage exit code.
@@ -105,6 +114,10 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
     }
     if (a == "--intensity") {
       o.intensity = true;
+      continue;
+    }
+    if (a == "--vivid-faults") {
+      o.vivid_faults = true;
       continue;
     }
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -138,6 +151,12 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
       if (!number(v, 1, 65535, o.udp)) return usage(err, cmd, "--udp needs a port 1..65535");
     } else if (a == "--port") {
       if (!number(v, 1, 65535, o.port)) return usage(err, cmd, "--port needs 1..65535");
+    } else if (a == "--format") {
+      o.format = v;
+    } else if (a == "--width") {
+      if (!number(v, 16, 8192, o.width)) return usage(err, cmd, "--width needs 16..8192");
+    } else if (a == "--height") {
+      if (!number(v, 16, 8192, o.height)) return usage(err, cmd, "--height needs 16..8192");
     } else if (a == "--device-port") {
       if (!number(v, 1, 65535, o.device_port))
         return usage(err, cmd, "--device-port needs 1..65535");
@@ -384,6 +403,88 @@ int check_lidar(const Options& o, std::FILE* out, std::FILE* err, const CliSigna
   return 0;
 }
 
+int check_camera(const Options& o, std::FILE* out, std::FILE* err, const CliSignals& signals) {
+  if (o.device.empty()) return usage(err, "sensor-check", "camera needs --device /dev/videoN");
+  if (o.format.size() != 4 && o.format.size() != 3)
+    return usage(err, "sensor-check", "--format needs a fourcc (YUYV)");
+  const std::string f = o.format + std::string(4 - o.format.size(), ' ');
+  hal::linux_backend::LinuxClock clock;
+  hal::linux_backend::V4l2Config cfg;
+  cfg.device = o.device;
+  cfg.width = static_cast<std::uint32_t>(o.width);
+  cfg.height = static_cast<std::uint32_t>(o.height);
+  cfg.formats[0] = hal::linux_backend::fourcc(f[0], f[1], f[2], f[3]);
+  cfg.formats[1] = 0;
+  hal::linux_backend::V4l2Capture cam(cfg, clock);
+  if (!cam.open().is_ok()) {
+    std::fprintf(err, "strider sensor-check: %s\n", cam.error().c_str());
+    return 1;
+  }
+  const core::TimeNs start = clock.now();
+  const core::TimeNs end = start + core::from_seconds(o.seconds);
+  core::TimeNs first = -1, last = -1;
+  std::uint64_t frames = 0, after_disconnect = 0, backwards = 0;
+  int step = 0;  // the vivid fault script's progress
+  while (clock.now() < end && !stopped(signals)) {
+    if (o.vivid_faults) {
+      // 1 s: three error frames; 2 s: half the buffers dropped; 3 s: none; 4 s: unplugged.
+      const double t = core::to_seconds(clock.now() - start);
+      if (step < 3 && t > 1.0 + 0.1 * step) {
+        if (!cam.set_control("Inject V4L2_BUF_FLAG_ERROR", 1))
+          std::fprintf(err, "no error-injection control\n");
+        ++step;
+      } else if (step == 3 && t > 2.0) {
+        (void)cam.set_control("Percentage of Dropped Buffers", 50);
+        ++step;
+      } else if (step == 4 && t > 3.0) {
+        (void)cam.set_control("Percentage of Dropped Buffers", 0);
+        ++step;
+      } else if (step == 5 && t > 4.0) {
+        (void)cam.set_control("Disconnect", 1);
+        ++step;
+      }
+    }
+    hal::linux_backend::V4l2Frame fr;
+    const core::Status st = cam.next(fr, 50);
+    if (st.is_ok()) {
+      if (last >= 0 && fr.stamp <= last) ++backwards;
+      if (first < 0) first = fr.stamp;
+      last = fr.stamp;
+      ++frames;
+      if (cam.counters().disconnects > 0) ++after_disconnect;
+      cam.release(fr);
+    } else if (st.code() == core::StatusCode::kNotConnected) {
+      usleep(20000);
+    }
+  }
+  const hal::linux_backend::V4l2Counters& c = cam.counters();
+  char fc[5];
+  hal::linux_backend::fourcc_text(cam.format(), fc);
+  const double span = last > first ? core::to_seconds(last - first) : 0.0;
+  std::fprintf(out, "camera driver=%s card=\"%s\" format=%s width=%u height=%u buffers=%u\n",
+               cam.driver().c_str(), cam.card().c_str(), fc, cam.width(), cam.height(),
+               cam.buffer_count());
+  std::fprintf(
+      out,
+      "camera frames=%llu fps=%.2f error_frames=%llu bad_size=%llu sequence_gaps=%llu eagain=%llu "
+      "eio=%llu disconnects=%llu opens=%llu open_failures=%llu clock_not_monotonic=%llu "
+      "stamps_backwards=%llu frames_after_disconnect=%llu\n",
+      static_cast<unsigned long long>(frames),
+      span > 0 ? static_cast<double>(frames - 1) / span : 0.0,
+      static_cast<unsigned long long>(c.error_frames), static_cast<unsigned long long>(c.bad_size),
+      static_cast<unsigned long long>(c.sequence_gaps), static_cast<unsigned long long>(c.eagain),
+      static_cast<unsigned long long>(c.eio), static_cast<unsigned long long>(c.disconnects),
+      static_cast<unsigned long long>(c.opens), static_cast<unsigned long long>(c.open_failures),
+      static_cast<unsigned long long>(c.clock_not_monotonic),
+      static_cast<unsigned long long>(backwards),
+      static_cast<unsigned long long>(after_disconnect));
+  if (frames == 0) {
+    std::fprintf(err, "strider sensor-check: no frames: %s\n", cam.error().c_str());
+    return 1;
+  }
+  return 0;
+}
+
 // ---------------------------------------------------------------------------- simulated sensors
 
 // A 4 x 6 m room around the sensor (1.5 m to the left wall, 1 m to the back).
@@ -601,7 +702,9 @@ int cmd_sensor_check(int argc, const char* const* argv, std::FILE* out, std::FIL
   if (kind == "scip") return check_scip(o, out, err, signals);
   if (kind == "mavlink") return check_mavlink(o, out, err, signals);
   if (kind == "lidar") return check_lidar(o, out, err, signals);
-  return usage(err, "sensor-check", "unknown sensor kind '" + kind + "' (scip, mavlink, lidar)");
+  if (kind == "camera") return check_camera(o, out, err, signals);
+  return usage(err, "sensor-check",
+               "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera)");
 }
 
 int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE* err,

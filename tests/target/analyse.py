@@ -257,6 +257,42 @@ def check_usbacm(c, b):
             second[-400:])
 
 
+def fields(text, prefix):
+    out = {}
+    for line in text.splitlines():
+        if line.startswith(prefix + " "):
+            for tok in line.split()[1:]:
+                if "=" in tok:
+                    k, v = tok.split("=", 1)
+                    out[k] = v.strip('"')
+    return out
+
+
+def check_v4l2(c, b):
+    first = b.get("cam1", "")
+    f = fields(first, "camera")
+    c.check("exit 0" in first and f.get("driver") == "vivid" and f.get("format") == "YUYV"
+            and f.get("width") == "640" and f.get("height") == "480",
+            "v4l2: YUYV 640x480 negotiated on vivid, mmap streaming", first[-400:])
+    frames = int(f.get("frames", "0"))
+    c.check(frames >= 5, f"v4l2: frames delivered ({frames} in 3 s under emulation)", first[-400:])
+    clean = all(f.get(k) == "0" for k in ("error_frames", "bad_size", "eio", "disconnects",
+                                          "clock_not_monotonic", "stamps_backwards"))
+    c.check(clean, "v4l2: no error frames, bad sizes, EIO, and monotonic increasing stamps", first[-400:])
+    second = b.get("cam2", "")
+    c.check("exit 1" in second and "offers none of the formats asked for (BGR9)" in second
+            and "YUYV" in second, "v4l2: an unsupported format is refused, naming what the device offers",
+            second[-400:])
+    third = b.get("cam3", "")
+    g = fields(third, "camera")
+    n = lambda k: int(g.get(k, "0"))
+    c.check("exit 0" in third and n("error_frames") >= 1,
+            "v4l2: injected V4L2_BUF_FLAG_ERROR frames counted and requeued", third[-400:])
+    c.check(n("sequence_gaps") >= 1, "v4l2: dropped buffers seen as sequence gaps", third[-400:])
+    c.check(n("disconnects") >= 1 and n("opens") >= 2 and n("frames_after_disconnect") >= 1,
+            "v4l2: a disconnect closes the node; it is reopened and streams again", third[-400:])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--console", required=True)
@@ -277,6 +313,8 @@ def main():
         check_odrive(c, b, [0, 1, 2, 3])
     if "usbacm" in args.scenarios.split():
         check_usbacm(c, b)
+    if "v4l2" in args.scenarios.split():
+        check_v4l2(c, b)
     fmt = (lambda v: "na" if v is None else f"{v:.0f}")
     print(f"target tests={c.n} failed={c.failed} estop_median_us={fmt(med)} estop_max_us={fmt(mx)}")
     return 0 if c.failed == 0 else 1

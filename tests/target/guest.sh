@@ -11,6 +11,9 @@
 #            Hokuyo (strider-drive sim-sensor scip on /dev/ttyGS0), read by the SCIP driver
 #            through the host side's CDC-ACM tty (strider-drive sensor-check on /dev/ttyACM0);
 #            then unplugged and plugged back in under the running driver
+#   v4l2     the V4L2 capture driver on vivid (strider-drive sensor-check camera): format
+#            negotiation, mmap streaming, an unsupported format refused, then vivid's error
+#            injection (V4L2_BUF_FLAG_ERROR frames, dropped buffers, a disconnect)
 # Results go to the console as gzip + base64 blocks between markers; the host checks them.
 # /etc/target.conf sets ARCH, PRESSES, SCENARIOS.
 . /etc/target.conf
@@ -193,6 +196,26 @@ run_usbacm() {
   emit acm1 /tmp/acm1.out
   emit acm2 /tmp/acm2.out
   emit simscip /tmp/simscip.log
+}
+
+# v4l2: the capture driver on vivid's first video node, YUYV 640x480: streaming, then vivid's
+# error injection while it streams (error frames, half the buffers dropped, a disconnect).
+run_v4l2() {
+  dev=""
+  for n in /sys/class/video4linux/video*; do
+    if grep -q "vivid" "$n/name" 2>/dev/null && [ -z "$dev" ]; then dev="/dev/$(basename "$n")"; fi
+  done
+  [ -n "$dev" ] || dev=/dev/video0
+  say "v4l2: $dev $(cat /sys/class/video4linux/$(basename "$dev")/name 2>/dev/null)"
+  strider-drive sensor-check camera --device "$dev" --seconds 3 > /tmp/cam1.out 2>&1
+  echo "exit $?" >> /tmp/cam1.out
+  strider-drive sensor-check camera --device "$dev" --format BGR9 --seconds 1 > /tmp/cam2.out 2>&1
+  echo "exit $?" >> /tmp/cam2.out
+  strider-drive sensor-check camera --device "$dev" --seconds 7 --vivid-faults > /tmp/cam3.out 2>&1
+  echo "exit $?" >> /tmp/cam3.out
+  emit cam1 /tmp/cam1.out
+  emit cam2 /tmp/cam2.out
+  emit cam3 /tmp/cam3.out
 }
 
 for s in $SCENARIOS; do
