@@ -23,6 +23,7 @@
 #include "strider/hal/linux/linux_clock.hpp"
 #include "strider/hal/linux/udp_lidar.hpp"
 #include "strider/hal/linux/v4l2_capture.hpp"
+#include "strider/hal/linux/v4l2_rgbd.hpp"
 #include "strider/hal/mavlink/mavlink_imu.hpp"
 #include "strider/hal/scip/scip_scanner.hpp"
 #include "strider/hal/sim/sim_body.hpp"
@@ -41,6 +42,9 @@ constexpr const char* kCheckUsage =
     "                                  [--source IP] [--seconds S]\n"
     "       strider sensor-check camera --device /dev/videoN [--format YUYV|MJPG|Z16|Y16]\n"
     "                                   [--width W] [--height H] [--seconds S] [--vivid-faults]\n"
+    "       strider sensor-check rgbd --device COLOUR_NODE [--depth DEPTH_NODE] [--depth-format "
+    "Z16|Y16]\n"
+    "                                 [--width W] [--height H] [--pair-ms MS] [--seconds S]\n"
     "\n"
     "Reads the sensor with Strider's own driver for S seconds (default 5) and prints its\n"
     "identity, its rate and every failure counter (docs/sensors.md). Exit 0 when data came,\n"
@@ -51,7 +55,10 @@ constexpr const char* kCheckUsage =
     "  lidar    a VLP-16 / C16 on UDP (default port 2368; C16 DIFOP on --device-port 2369)\n"
     "  camera   a V4L2 capture node streaming with mmap (default YUYV 640x480); --vivid-faults\n"
     "           drives the vivid test driver's error injection (error frames, dropped buffers,\n"
-    "           a disconnect) while it streams\n";
+    "           a disconnect) while it streams\n"
+    "  rgbd     the RGB-D camera: YUYV colour converted to BGR, a Z16 / Y16 depth node paired "
+    "with\n"
+    "           it by timestamp within --pair-ms (default 10)\n";
 
 constexpr const char* kSimUsage =
     "usage: strider sim-sensor scip [--tty PATH] [--seconds S]\n"
@@ -99,7 +106,8 @@ struct Options {
   bool seconds_given = false;
   bool vivid_faults = false;
   std::string format = "YUYV";
-  double width = 640, height = 480;
+  std::string depth, depth_format = "Z16";
+  double width = 640, height = 480, pair_ms = 10;
 };
 
 // Parses the options after the kind; returns 0 or the usage exit code.
@@ -153,6 +161,12 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
       if (!number(v, 1, 65535, o.port)) return usage(err, cmd, "--port needs 1..65535");
     } else if (a == "--format") {
       o.format = v;
+    } else if (a == "--depth") {
+      o.depth = v;
+    } else if (a == "--depth-format") {
+      o.depth_format = v;
+    } else if (a == "--pair-ms") {
+      if (!number(v, 0.1, 1000, o.pair_ms)) return usage(err, cmd, "--pair-ms needs 0.1..1000");
     } else if (a == "--width") {
       if (!number(v, 16, 8192, o.width)) return usage(err, cmd, "--width needs 16..8192");
     } else if (a == "--height") {
@@ -485,6 +499,67 @@ int check_camera(const Options& o, std::FILE* out, std::FILE* err, const CliSign
   return 0;
 }
 
+int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignals& signals) {
+  if (o.device.empty()) return usage(err, "sensor-check", "rgbd needs --device COLOUR_NODE");
+  if (o.depth_format != "Z16" && o.depth_format != "Y16")
+    return usage(err, "sensor-check", "--depth-format needs Z16 or Y16");
+  hal::linux_backend::LinuxClock clock;
+  hal::linux_backend::V4l2RgbdConfig cfg;
+  cfg.color.device = o.device;
+  cfg.color.width = cfg.depth.width = cfg.intrinsics.width = static_cast<std::uint32_t>(o.width);
+  cfg.color.height = cfg.depth.height = cfg.intrinsics.height =
+      static_cast<std::uint32_t>(o.height);
+  cfg.depth.device = o.depth;
+  cfg.depth.formats[0] =
+      o.depth_format == "Z16" ? hal::linux_backend::kFourccZ16 : hal::linux_backend::kFourccY16;
+  cfg.depth.formats[1] = 0;
+  cfg.pair_tolerance = static_cast<core::TimeNs>(o.pair_ms * 1e6);
+  hal::linux_backend::V4l2RgbdCamera cam(cfg, clock);
+  if (!cam.init().is_ok()) {
+    std::fprintf(err, "strider sensor-check: %s%s\n", cam.color().error().c_str(),
+                 cam.depth().error().c_str());
+    return 1;
+  }
+  const std::size_t px = static_cast<std::size_t>(cfg.intrinsics.width) * cfg.intrinsics.height;
+  std::vector<std::uint8_t> color(px * 3);
+  std::vector<std::uint16_t> depth(px);
+  std::uint64_t frames = 0, nonzero = 0;
+  double abs_dt = 0;
+  const core::TimeNs end = clock.now() + core::from_seconds(o.seconds);
+  while (clock.now() < end && !stopped(signals)) {
+    hal::RgbdFrame f;
+    f.color = color;
+    f.depth = depth;
+    if (cam.read_frame(f).is_ok()) {
+      ++frames;
+      abs_dt += std::fabs(core::to_seconds(f.color_stamp - f.depth_stamp));
+      for (std::size_t i = 0; i < px; i += 97) nonzero += depth[i] != 0 ? 1 : 0;
+    } else {
+      usleep(2000);
+    }
+  }
+  const hal::linux_backend::V4l2RgbdCounters& c = cam.counters();
+  const std::size_t samples = (px + 96) / 97;  // depth pixels looked at per frame
+  std::fprintf(
+      out,
+      "rgbd pairs=%llu unpaired_color=%llu unpaired_depth=%llu color_frames=%llu depth_frames=%llu "
+      "mean_abs_dt_ms=%.3f depth_nonzero_share=%.3f color_error_frames=%llu "
+      "depth_error_frames=%llu\n",
+      static_cast<unsigned long long>(c.pairs), static_cast<unsigned long long>(c.unpaired_color),
+      static_cast<unsigned long long>(c.unpaired_depth),
+      static_cast<unsigned long long>(cam.color().counters().frames),
+      static_cast<unsigned long long>(cam.depth().counters().frames),
+      frames > 0 ? abs_dt / static_cast<double>(frames) * 1e3 : 0.0,
+      frames > 0 ? static_cast<double>(nonzero) / static_cast<double>(frames * samples) : 0.0,
+      static_cast<unsigned long long>(cam.color().counters().error_frames),
+      static_cast<unsigned long long>(cam.depth().counters().error_frames));
+  if (frames == 0) {
+    std::fprintf(err, "strider sensor-check: no paired frames\n");
+    return 1;
+  }
+  return 0;
+}
+
 // ---------------------------------------------------------------------------- simulated sensors
 
 // A 4 x 6 m room around the sensor (1.5 m to the left wall, 1 m to the back).
@@ -703,8 +778,9 @@ int cmd_sensor_check(int argc, const char* const* argv, std::FILE* out, std::FIL
   if (kind == "mavlink") return check_mavlink(o, out, err, signals);
   if (kind == "lidar") return check_lidar(o, out, err, signals);
   if (kind == "camera") return check_camera(o, out, err, signals);
+  if (kind == "rgbd") return check_rgbd(o, out, err, signals);
   return usage(err, "sensor-check",
-               "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera)");
+               "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera, rgbd)");
 }
 
 int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE* err,

@@ -291,6 +291,12 @@ def check_v4l2(c, b):
     c.check(n("sequence_gaps") >= 1, "v4l2: dropped buffers seen as sequence gaps", third[-400:])
     c.check(n("disconnects") >= 1 and n("opens") >= 2 and n("frames_after_disconnect") >= 1,
             "v4l2: a disconnect closes the node; it is reopened and streams again", third[-400:])
+    rgbd = b.get("rgbd", "")
+    r = fields(rgbd, "rgbd")
+    m = lambda k: float(r.get(k, "0"))
+    c.check("exit 0" in rgbd and m("pairs") >= 3 and m("mean_abs_dt_ms") <= 100.0,
+            "v4l2: colour and depth nodes paired by timestamp within the tolerance", rgbd[-400:])
+    c.check(m("depth_nonzero_share") > 0.0, "v4l2: the depth node's 16-bit values reach the frame", rgbd[-400:])
 
 
 def main():

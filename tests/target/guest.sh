@@ -26,7 +26,11 @@ emit() {  # emit NAME FILE
 }
 
 for m in $(cat /modules.order); do
-  insmod "/modules/$m" || say "insmod $m failed"
+  case "$m" in
+    # Two vivid instances with a capture node each: a camera's colour and depth streams.
+    vivid.ko) insmod "/modules/$m" n_devs=2 node_types=0x1,0x1 || say "insmod $m failed" ;;
+    *) insmod "/modules/$m" || say "insmod $m failed" ;;
+  esac
 done
 vcan_up() { ip link add dev vcan0 type vcan && ip link set up vcan0; }
 if ! vcan_up; then
@@ -213,9 +217,20 @@ run_v4l2() {
   echo "exit $?" >> /tmp/cam2.out
   strider-drive sensor-check camera --device "$dev" --seconds 7 --vivid-faults > /tmp/cam3.out 2>&1
   echo "exit $?" >> /tmp/cam3.out
+  # The RGB-D camera: colour from the first instance, Y16 "depth" from the second, paired by
+  # their timestamps (two free-running instances: within 100 ms under emulation).
+  depth=""
+  for n in /sys/class/video4linux/video*; do
+    d="/dev/$(basename "$n")"
+    [ "$d" != "$dev" ] && grep -q "vivid" "$n/name" 2>/dev/null && [ -z "$depth" ] && depth="$d"
+  done
+  strider-drive sensor-check rgbd --device "$dev" --depth "$depth" --depth-format Y16 --pair-ms 100 \
+    --seconds 4 > /tmp/rgbd.out 2>&1
+  echo "exit $?" >> /tmp/rgbd.out
   emit cam1 /tmp/cam1.out
   emit cam2 /tmp/cam2.out
   emit cam3 /tmp/cam3.out
+  emit rgbd /tmp/rgbd.out
 }
 
 for s in $SCENARIOS; do

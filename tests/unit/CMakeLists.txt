@@ -40,3 +40,4 @@ strider_test(strider_unit_sensor_links SOURCES test_sensor_links.cpp
   LIBS strider::hal_linux strider::hal_mavlink LABELS unit)
 strider_test(strider_unit_lidar_cli SOURCES test_lidar_cli.cpp LIBS strider::app strider::hal_lidar LABELS unit)
 target_include_directories(strider_unit_lidar_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+strider_test(strider_unit_v4l2 SOURCES test_v4l2.cpp LIBS strider::hal_linux LABELS unit)

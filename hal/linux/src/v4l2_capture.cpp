@@ -139,6 +139,7 @@ core::Status V4l2Capture::open() {
   width_ = fmt.fmt.pix.width;
   height_ = fmt.fmt.pix.height;
   frame_bytes_ = fmt.fmt.pix.sizeimage;
+  stride_ = fmt.fmt.pix.bytesperline;
   compressed_ = want == kFourccMjpg;
   v4l2_requestbuffers req{};
   req.count = std::min(cfg_.buffers, kMaxBuffers);

@@ -85,6 +85,7 @@ class V4l2Capture {
   [[nodiscard]] std::uint32_t width() const { return width_; }
   [[nodiscard]] std::uint32_t height() const { return height_; }
   [[nodiscard]] std::uint32_t buffer_count() const { return count_; }
+  [[nodiscard]] std::uint32_t stride() const { return stride_; }  // bytes per line
 
  private:
   [[nodiscard]] core::Status fail(core::StatusCode code, const std::string& what, int err);
@@ -96,7 +97,7 @@ class V4l2Capture {
   void* maps_[kMaxBuffers] = {};
   std::uint32_t lengths_[kMaxBuffers] = {};
   std::uint32_t count_ = 0;
-  std::uint32_t format_ = 0, width_ = 0, height_ = 0, frame_bytes_ = 0;
+  std::uint32_t format_ = 0, width_ = 0, height_ = 0, frame_bytes_ = 0, stride_ = 0;
   bool compressed_ = false;
   bool have_sequence_ = false;
   std::uint32_t last_sequence_ = 0;
