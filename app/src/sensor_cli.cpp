@@ -34,6 +34,16 @@ namespace strider::app {
 
 namespace {
 
+// posix_openpt takes O_RDWR and O_NOCTTY only (qemu-user refuses more); the rest by fcntl.
+int open_pty_master() {
+  const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (fd >= 0) {
+    (void)::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
+    (void)::fcntl(fd, F_SETFD, FD_CLOEXEC);
+  }
+  return fd;
+}
+
 constexpr const char* kCheckUsage =
     "usage: strider sensor-check scip (--device TTY [--baud N] | --tcp HOST:PORT) [--steps N]\n"
     "                                 [--intensity] [--seconds S]\n"
@@ -610,7 +620,7 @@ int open_device_end(const Options& o, const char* kind, std::FILE* out, std::FIL
   int fd = -1;
   std::string path;
   if (o.tty.empty()) {
-    fd = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    fd = open_pty_master();
     char name[128];
     if (fd < 0 || ::grantpt(fd) != 0 || ::unlockpt(fd) != 0 ||
         ::ptsname_r(fd, name, sizeof name) != 0) {

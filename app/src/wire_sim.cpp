@@ -20,6 +20,16 @@ namespace strider::app {
 
 namespace {
 
+// posix_openpt takes O_RDWR and O_NOCTTY only (qemu-user refuses more); the rest by fcntl.
+int open_pty_master() {
+  const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (fd >= 0) {
+    (void)::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
+    (void)::fcntl(fd, F_SETFD, FD_CLOEXEC);
+  }
+  return fd;
+}
+
 std::string sys_error(int err) {
   char buf[128];
   return core::errno_text(err, buf, sizeof buf);
@@ -30,9 +40,13 @@ std::string sys_error(int err) {
 // ---------------------------------------------------------------------------- pty
 
 bool PtyPair::open(std::string& error) {
-  master = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) {
-    error = "wire simulation: no pseudo terminal: " + sys_error(errno);
+  master = open_pty_master();
+  if (master < 0) {
+    error = "wire simulation: no pseudo terminal (/dev/ptmx): " + sys_error(errno);
+    return false;
+  }
+  if (::grantpt(master) != 0 || ::unlockpt(master) != 0) {
+    error = "wire simulation: pseudo terminal not unlocked: " + sys_error(errno);
     return false;
   }
   char name[128];

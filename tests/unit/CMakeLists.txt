@@ -38,6 +38,11 @@ strider_test(strider_unit_scip SOURCES test_scip.cpp
   LIBS strider::hal_scip strider::hal_sim strider::hal_linux LABELS unit)
 strider_test(strider_unit_sensor_links SOURCES test_sensor_links.cpp
   LIBS strider::hal_linux strider::hal_mavlink LABELS unit)
+if(CMAKE_CROSSCOMPILING)
+  target_compile_definitions(strider_unit_sensor_links PRIVATE STRIDER_QEMU_USER=1)
+else()
+  target_compile_definitions(strider_unit_sensor_links PRIVATE STRIDER_QEMU_USER=0)
+endif()
 strider_test(strider_unit_lidar_cli SOURCES test_lidar_cli.cpp LIBS strider::app strider::hal_lidar LABELS unit)
 target_include_directories(strider_unit_lidar_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
 strider_test(strider_unit_v4l2 SOURCES test_v4l2.cpp LIBS strider::hal_linux LABELS unit)

@@ -172,6 +172,13 @@ TEST(UdpLidar, KernelDropsAreCounted) {
   rig.sensor.send(rig.lidar->data_port(), p.data(), p.size());
   usleep(5000);
   rig.drain(n, sweeps);
+  EXPECT_LT(rig.lidar->counters().datagrams, 401U);  // the tiny buffer did overflow
+#if STRIDER_QEMU_USER
+  // qemu-user passes no SO_RXQ_OVFL ancillary data through recvmmsg; the emulated machine of
+  // the target test bed runs the real kernel's path.
+  if (rig.lidar->counters().kernel_drops == 0)
+    GTEST_SKIP() << "SO_RXQ_OVFL not delivered by qemu-user";
+#endif
   EXPECT_GT(rig.lidar->counters().kernel_drops, 0U);
   EXPECT_EQ(rig.lidar->counters().kernel_drops + rig.lidar->counters().datagrams, 401U);
 }
