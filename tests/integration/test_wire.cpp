@@ -171,11 +171,19 @@ TEST(Wire, WholeMissionDetectsWhatTheDirectSimulationDoes) {
       EXPECT_LT(best, 0.4) << kind << " " << i;
     }
   }
-  EXPECT_EQ(wire["sensors"]["spinning_lidar"]["sweeps"].as<int>(),
-            direct["sensors"]["spinning_lidar"]["sweeps"].as<int>());
-  const double pd = direct["sensors"]["spinning_lidar"]["points"].as<double>();
-  const double pw = wire["sensors"]["spinning_lidar"]["points"].as<double>();
-  EXPECT_NEAR(pw / pd, 1.0, 0.02);
+  // The runs may differ in length by a few seconds (a pty delivers in host time, so the drivers
+  // see their data a simulated millisecond apart from one run to the next, and the robot's
+  // path differs slightly): compare rates, not totals. 10 revolutions per second on both.
+  const auto per_second = [](const YAML::Node& r, const char* key) {
+    return r["sensors"]["spinning_lidar"][key].as<double>() /
+           r["mission"]["duration_s"].as<double>();
+  };
+  EXPECT_NEAR(per_second(wire, "sweeps"), per_second(direct, "sweeps"), 0.1);
+  const auto per_sweep = [](const YAML::Node& r) {
+    return r["sensors"]["spinning_lidar"]["points"].as<double>() /
+           r["sensors"]["spinning_lidar"]["sweeps"].as<double>();
+  };
+  EXPECT_NEAR(per_sweep(wire) / per_sweep(direct), 1.0, 0.03);
 }
 #endif
 
