@@ -8,6 +8,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -18,10 +19,12 @@
 
 #include "strider/core/arena.hpp"
 #include "strider/core/log.hpp"
+#include "strider/hal/jpeg/jpeg.hpp"
 #include "strider/hal/lidar/packets.hpp"
 #include "strider/hal/linux/byte_streams.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
 #include "strider/hal/linux/udp_lidar.hpp"
+#include "strider/hal/linux/usb.hpp"
 #include "strider/hal/linux/v4l2_capture.hpp"
 #include "strider/hal/linux/v4l2_rgbd.hpp"
 #include "strider/hal/mavlink/mavlink_imu.hpp"
@@ -34,41 +37,39 @@ namespace strider::app {
 
 namespace {
 
-// posix_openpt takes O_RDWR and O_NOCTTY only (qemu-user refuses more); the rest by fcntl.
-int open_pty_master() {
-  const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
-  if (fd >= 0) {
-    (void)::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
-    (void)::fcntl(fd, F_SETFD, FD_CLOEXEC);
-  }
-  return fd;
-}
-
 constexpr const char* kCheckUsage =
-    "usage: strider sensor-check scip (--device TTY [--baud N] | --tcp HOST:PORT) [--steps N]\n"
+    "usage: strider sensor-check scip (--device TTY [--baud N] | --tcp HOST:PORT |\n"
+    "                                  --usb VID:PID[:SERIAL] [--usb-reset]) [--steps N]\n"
     "                                 [--intensity] [--seconds S]\n"
     "       strider sensor-check mavlink (--device TTY [--baud N] | --udp PORT) [--seconds S]\n"
     "       strider sensor-check lidar --model vlp16|c16 [--port N] [--device-port N]\n"
     "                                  [--source IP] [--seconds S]\n"
     "       strider sensor-check camera --device /dev/videoN [--format YUYV|MJPG|Z16|Y16]\n"
     "                                   [--width W] [--height H] [--seconds S] [--vivid-faults]\n"
-    "       strider sensor-check rgbd --device COLOUR_NODE [--depth DEPTH_NODE] [--depth-format "
-    "Z16|Y16]\n"
-    "                                 [--width W] [--height H] [--pair-ms MS] [--seconds S]\n"
+    "       strider sensor-check rgbd --device COLOUR_NODE [--format YUYV|MJPG] [--depth "
+    "DEPTH_NODE]\n"
+    "                                 [--depth-format Z16|Y16] [--width W] [--height H]\n"
+    "                                 [--pair-ms MS] [--seconds S]\n"
+    "       strider sensor-check usb --usb VID[:PID[:SERIAL]] [--usb-reset] [--watch S]\n"
     "\n"
     "Reads the sensor with Strider's own driver for S seconds (default 5) and prints its\n"
     "identity, its rate and every failure counter (docs/sensors.md). Exit 0 when data came,\n"
     "1 when none did (the last error is named), 2 for bad options.\n"
     "  scip     a Hokuyo: USB tty (/dev/serial/by-id/... or /dev/ttyACM0) or an Ethernet model\n"
-    "           (192.168.0.10:10940); --steps 0 (default) takes the sensor's AMIN..AMAX\n"
+    "           (192.168.0.10:10940); --steps 0 (default) takes the sensor's AMIN..AMAX;\n"
+    "           --usb reads the CDC data interface's bulk endpoints with libusb (cdc_acm is\n"
+    "           detached meanwhile), --usb-reset resets the port first (a wedged sensor)\n"
     "  mavlink  a flight controller's IMU: serial (default 921600 baud) or UDP (listen port)\n"
     "  lidar    a VLP-16 / C16 on UDP (default port 2368; C16 DIFOP on --device-port 2369)\n"
-    "  camera   a V4L2 capture node streaming with mmap (default YUYV 640x480); --vivid-faults\n"
-    "           drives the vivid test driver's error injection (error frames, dropped buffers,\n"
-    "           a disconnect) while it streams\n"
-    "  rgbd     the RGB-D camera: YUYV colour converted to BGR, a Z16 / Y16 depth node paired "
-    "with\n"
-    "           it by timestamp within --pair-ms (default 10)\n";
+    "  camera   a V4L2 capture node streaming with mmap (default YUYV 640x480); MJPG frames are\n"
+    "           decoded too. --vivid-faults drives the vivid test driver's error injection\n"
+    "           (error frames, dropped buffers, a disconnect) while it streams\n"
+    "  rgbd     the RGB-D camera: YUYV or MJPG colour converted to BGR, a Z16 / Y16 depth node\n"
+    "           paired with it by timestamp within --pair-ms (default 10); prints the hand-off\n"
+    "           latency (DQBUF of a pair's later frame to both images in the consumer's buffers)\n"
+    "  usb      the USB devices that match (hex ids, e.g. 15d1:0000 for a Hokuyo) with their\n"
+    "           /dev nodes; --usb-reset resets the first; --watch counts arrivals and removals\n"
+    "           for S seconds (kernel uevents)\n";
 
 constexpr const char* kSimUsage =
     "usage: strider sim-sensor scip [--tty PATH] [--seconds S]\n"
@@ -109,7 +110,9 @@ bool stopped(const CliSignals& s) {
 }
 
 struct Options {
-  std::string device, tcp, source, model = "c16", tty, to;
+  std::string device, tcp, source, model = "c16", tty, to, usb;
+  bool usb_reset = false;
+  double watch = 0;
   double baud = 0, seconds = 5.0, steps = 0, udp = 0, port = hal::lidar::kDefaultDataPort;
   double device_port = 0;
   bool intensity = false;
@@ -138,6 +141,10 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
       o.vivid_faults = true;
       continue;
     }
+    if (a == "--usb-reset") {
+      o.usb_reset = true;
+      continue;
+    }
     const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
     if (v == nullptr) return usage(err, cmd, a + " needs a value");
     ++i;
@@ -145,6 +152,10 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
       o.device = v;
     } else if (a == "--tcp") {
       o.tcp = v;
+    } else if (a == "--usb") {
+      o.usb = v;
+    } else if (a == "--watch") {
+      if (!number(v, 0.1, 3600, o.watch)) return usage(err, cmd, "--watch needs 0.1..3600 s");
     } else if (a == "--source") {
       o.source = v;
     } else if (a == "--model") {
@@ -192,6 +203,8 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
 }
 
 std::string error_of(const hal::ByteStream& link) {
+  if (const auto* u = dynamic_cast<const hal::linux_backend::UsbBulkStream*>(&link))
+    return u->error();
   const auto* fd = dynamic_cast<const hal::linux_backend::FdStream*>(&link);
   return fd != nullptr ? fd->error() : std::string();
 }
@@ -201,10 +214,19 @@ std::string error_of(const hal::ByteStream& link) {
 int check_scip(const Options& o, std::FILE* out, std::FILE* err, const CliSignals& signals) {
   std::optional<hal::linux_backend::SerialPort> serial;
   std::optional<hal::linux_backend::TcpStream> tcp;
+  std::optional<hal::linux_backend::UsbBulkStream> usb;
   hal::ByteStream* link = nullptr;
-  if (!o.device.empty() == !o.tcp.empty())
-    return usage(err, "sensor-check", "scip needs --device TTY or --tcp HOST:PORT");
-  if (!o.device.empty()) {
+  if (static_cast<int>(!o.device.empty()) + static_cast<int>(!o.tcp.empty()) +
+          static_cast<int>(!o.usb.empty()) !=
+      1)
+    return usage(err, "sensor-check", "scip needs one of --device TTY, --tcp HOST:PORT, --usb ID");
+  if (!o.usb.empty()) {
+    hal::linux_backend::UsbBulkConfig uc;
+    if (!hal::linux_backend::parse_usb_match(o.usb, uc.match) || uc.match.any_product)
+      return usage(err, "sensor-check", "--usb needs VID:PID[:SERIAL] in hex (15d1:0000)");
+    uc.reset_on_open = o.usb_reset;
+    link = &usb.emplace(uc);
+  } else if (!o.device.empty()) {
     link = &serial.emplace(o.device, o.baud > 0 ? static_cast<std::uint32_t>(o.baud) : 115200);
   } else {
     std::string host;
@@ -277,6 +299,18 @@ int check_scip(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
       static_cast<unsigned long long>(c.scip11_switches),
       static_cast<unsigned long long>(c.time_adjust_exits),
       static_cast<unsigned long long>(c.connects));
+  if (usb) {
+    const hal::linux_backend::UsbBulkCounters& u = usb->counters();
+    std::fprintf(out,
+                 "scip usb port=%s opens=%llu resets=%llu transfers=%llu transfer_errors=%llu "
+                 "overflow_bytes=%llu disconnects=%llu\n",
+                 usb->device().port_path.c_str(), static_cast<unsigned long long>(u.opens),
+                 static_cast<unsigned long long>(u.resets),
+                 static_cast<unsigned long long>(u.transfers),
+                 static_cast<unsigned long long>(u.transfer_errors),
+                 static_cast<unsigned long long>(u.overflow_bytes),
+                 static_cast<unsigned long long>(u.disconnects));
+  }
   if (scans == 0) {
     const std::string detail = error_of(*link);
     std::fprintf(err, "strider sensor-check: no scans from the scanner: %s%s%s\n",
@@ -444,6 +478,21 @@ int check_camera(const Options& o, std::FILE* out, std::FILE* err, const CliSign
     std::fprintf(err, "strider sensor-check: %s\n", cam.error().c_str());
     return 1;
   }
+  // MJPG frames are decoded as the RGB-D camera does, to count what does not decode.
+  core::Arena arena("sensor-check");
+  hal::jpeg::JpegDecoder jpeg;
+  std::vector<std::uint8_t> bgr;
+  if (cam.format() == hal::linux_backend::kFourccMjpg) {
+    if (!jpeg.init(arena, cam.width(), cam.height())) {
+      std::fprintf(err, "strider sensor-check: no JPEG decoder for %ux%u\n", cam.width(),
+                   cam.height());
+      return 1;
+    }
+    bgr.resize(static_cast<std::size_t>(cam.width()) * cam.height() * 3);
+  }
+  std::uint64_t jpeg_ok = 0, jpeg_failed = 0;
+  double decode_s = 0;
+  std::string jpeg_last;
   const core::TimeNs start = clock.now();
   const core::TimeNs end = start + core::from_seconds(o.seconds);
   core::TimeNs first = -1, last = -1;
@@ -471,6 +520,19 @@ int check_camera(const Options& o, std::FILE* out, std::FILE* err, const CliSign
     hal::linux_backend::V4l2Frame fr;
     const core::Status st = cam.next(fr, 50);
     if (st.is_ok()) {
+      const core::TimeNs handed = clock.now();
+      if (!bgr.empty()) {
+        const hal::jpeg::JpegError e =
+            jpeg.decode(fr.data, fr.bytes, bgr.data(), cam.width(), cam.height(),
+                        static_cast<std::size_t>(cam.width()) * 3);
+        decode_s += core::to_seconds(clock.now() - handed);
+        if (e == hal::jpeg::JpegError::kNone) {
+          ++jpeg_ok;
+        } else {
+          ++jpeg_failed;
+          jpeg_last = std::string(hal::jpeg::to_string(e)) + ": " + jpeg.detail();
+        }
+      }
       if (last >= 0 && fr.stamp <= last) ++backwards;
       if (first < 0) first = fr.stamp;
       last = fr.stamp;
@@ -502,6 +564,14 @@ int check_camera(const Options& o, std::FILE* out, std::FILE* err, const CliSign
       static_cast<unsigned long long>(c.clock_not_monotonic),
       static_cast<unsigned long long>(backwards),
       static_cast<unsigned long long>(after_disconnect));
+  if (!bgr.empty()) {
+    std::fprintf(
+        out, "camera jpeg_decoded=%llu jpeg_errors=%llu decode_ms_mean=%.2f%s%s\n",
+        static_cast<unsigned long long>(jpeg_ok), static_cast<unsigned long long>(jpeg_failed),
+        jpeg_ok + jpeg_failed > 0 ? decode_s * 1e3 / static_cast<double>(jpeg_ok + jpeg_failed)
+                                  : 0.0,
+        jpeg_last.empty() ? "" : " last_error=", jpeg_last.c_str());
+  }
   if (frames == 0) {
     std::fprintf(err, "strider sensor-check: no frames: %s\n", cam.error().c_str());
     return 1;
@@ -520,13 +590,19 @@ int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
   cfg.color.height = cfg.depth.height = cfg.intrinsics.height =
       static_cast<std::uint32_t>(o.height);
   cfg.depth.device = o.depth;
+  if (o.format != "YUYV" && o.format != "MJPG")
+    return usage(err, "sensor-check", "rgbd --format needs YUYV or MJPG");
+  cfg.color.formats[0] =
+      o.format == "MJPG" ? hal::linux_backend::kFourccMjpg : hal::linux_backend::kFourccYuyv;
+  cfg.color.formats[1] = 0;
   cfg.depth.formats[0] =
       o.depth_format == "Z16" ? hal::linux_backend::kFourccZ16 : hal::linux_backend::kFourccY16;
   cfg.depth.formats[1] = 0;
   cfg.pair_tolerance = static_cast<core::TimeNs>(o.pair_ms * 1e6);
   hal::linux_backend::V4l2RgbdCamera cam(cfg, clock);
-  if (!cam.init().is_ok()) {
-    std::fprintf(err, "strider sensor-check: %s%s\n", cam.color().error().c_str(),
+  core::Arena arena("sensor-check");
+  if (const core::Status s = cam.init(arena); !s.is_ok()) {
+    std::fprintf(err, "strider sensor-check: %s%s%s\n", s.message(), cam.color().error().c_str(),
                  cam.depth().error().c_str());
     return 1;
   }
@@ -535,6 +611,8 @@ int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
   std::vector<std::uint16_t> depth(px);
   std::uint64_t frames = 0, nonzero = 0;
   double abs_dt = 0;
+  std::vector<double> handoff_us;
+  handoff_us.reserve(100000);
   const core::TimeNs end = clock.now() + core::from_seconds(o.seconds);
   while (clock.now() < end && !stopped(signals)) {
     hal::RgbdFrame f;
@@ -543,6 +621,8 @@ int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
     if (cam.read_frame(f).is_ok()) {
       ++frames;
       abs_dt += std::fabs(core::to_seconds(f.color_stamp - f.depth_stamp));
+      if (handoff_us.size() < handoff_us.capacity())
+        handoff_us.push_back(static_cast<double>(cam.last_handoff()) * 1e-3);
       for (std::size_t i = 0; i < px; i += 97) nonzero += depth[i] != 0 ? 1 : 0;
     } else {
       usleep(2000);
@@ -554,7 +634,7 @@ int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
       out,
       "rgbd pairs=%llu unpaired_color=%llu unpaired_depth=%llu color_frames=%llu depth_frames=%llu "
       "mean_abs_dt_ms=%.3f depth_nonzero_share=%.3f color_error_frames=%llu "
-      "depth_error_frames=%llu\n",
+      "depth_error_frames=%llu jpeg_errors=%llu\n",
       static_cast<unsigned long long>(c.pairs), static_cast<unsigned long long>(c.unpaired_color),
       static_cast<unsigned long long>(c.unpaired_depth),
       static_cast<unsigned long long>(cam.color().counters().frames),
@@ -562,12 +642,72 @@ int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
       frames > 0 ? abs_dt / static_cast<double>(frames) * 1e3 : 0.0,
       frames > 0 ? static_cast<double>(nonzero) / static_cast<double>(frames * samples) : 0.0,
       static_cast<unsigned long long>(cam.color().counters().error_frames),
-      static_cast<unsigned long long>(cam.depth().counters().error_frames));
+      static_cast<unsigned long long>(cam.depth().counters().error_frames),
+      static_cast<unsigned long long>(c.jpeg_errors));
+  if (!handoff_us.empty()) {
+    std::sort(handoff_us.begin(), handoff_us.end());
+    const auto at = [&](double q) {
+      return handoff_us[static_cast<std::size_t>(q * static_cast<double>(handoff_us.size() - 1))];
+    };
+    std::fprintf(out, "rgbd handoff_us_p50=%.0f handoff_us_p99=%.0f handoff_us_max=%.0f\n", at(0.5),
+                 at(0.99), handoff_us.back());
+  }
   if (frames == 0) {
     std::fprintf(err, "strider sensor-check: no paired frames\n");
     return 1;
   }
   return 0;
+}
+
+int check_usb(const Options& o, std::FILE* out, std::FILE* err, const CliSignals& signals) {
+  namespace lb = hal::linux_backend;
+  lb::UsbMatch m;
+  if (o.usb.empty() || !lb::parse_usb_match(o.usb, m))
+    return usage(err, "sensor-check", "usb needs --usb VID[:PID[:SERIAL]] in hex (15d1:0000)");
+  // Watch first, so a reset's own removal and arrival are seen.
+  lb::UsbHotplug hotplug(m);
+  if (o.watch > 0 && !hotplug.open().is_ok()) {
+    std::fprintf(err, "strider sensor-check: %s\n", hotplug.error().c_str());
+    return 1;
+  }
+  std::vector<lb::UsbDeviceInfo> found;
+  std::string error;
+  if (!lb::find_usb_devices(m, found, error)) {
+    std::fprintf(err, "strider sensor-check: %s\n", error.c_str());
+    return 1;
+  }
+  for (const lb::UsbDeviceInfo& d : found) {
+    std::string nodes;
+    for (const std::string& n : d.nodes) nodes += (nodes.empty() ? "" : ",") + n;
+    std::fprintf(out,
+                 "usb device=%04x:%04x bus=%u address=%u port=%s serial=\"%s\" manufacturer=\"%s\" "
+                 "product=\"%s\" nodes=%s\n",
+                 d.vendor, d.product, d.bus, d.address, d.port_path.c_str(), d.serial.c_str(),
+                 d.manufacturer.c_str(), d.product_name.c_str(),
+                 nodes.empty() ? "-" : nodes.c_str());
+  }
+  std::fprintf(out, "usb matched=%zu\n", found.size());
+  if (o.usb_reset && !found.empty()) {
+    const bool ok = lb::reset_usb_device(m, error);
+    std::fprintf(out, "usb reset=%s%s%s\n", ok ? "ok" : "failed",
+                 ok ? "" : " error=", ok ? "" : error.c_str());
+    if (!ok) return 1;
+  }
+  if (o.watch > 0) {
+    hal::linux_backend::LinuxClock clock;
+    const core::TimeNs end = clock.now() + core::from_seconds(o.watch);
+    while (clock.now() < end && !stopped(signals)) {
+      (void)hotplug.poll();
+      usleep(20000);
+    }
+    (void)hotplug.poll();
+    std::fprintf(out, "usb arrivals=%llu removals=%llu malformed=%llu\n",
+                 static_cast<unsigned long long>(hotplug.arrivals()),
+                 static_cast<unsigned long long>(hotplug.removals()),
+                 static_cast<unsigned long long>(hotplug.malformed()));
+    return 0;
+  }
+  return found.empty() ? 1 : 0;
 }
 
 // ---------------------------------------------------------------------------- simulated sensors
@@ -620,7 +760,7 @@ int open_device_end(const Options& o, const char* kind, std::FILE* out, std::FIL
   int fd = -1;
   std::string path;
   if (o.tty.empty()) {
-    fd = open_pty_master();
+    fd = hal::linux_backend::open_pty_master();
     char name[128];
     if (fd < 0 || ::grantpt(fd) != 0 || ::unlockpt(fd) != 0 ||
         ::ptsname_r(fd, name, sizeof name) != 0) {
@@ -789,8 +929,9 @@ int cmd_sensor_check(int argc, const char* const* argv, std::FILE* out, std::FIL
   if (kind == "lidar") return check_lidar(o, out, err, signals);
   if (kind == "camera") return check_camera(o, out, err, signals);
   if (kind == "rgbd") return check_rgbd(o, out, err, signals);
+  if (kind == "usb") return check_usb(o, out, err, signals);
   return usage(err, "sensor-check",
-               "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera, rgbd)");
+               "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera, rgbd, usb)");
 }
 
 int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE* err,

@@ -18,46 +18,29 @@
 
 namespace strider::app {
 
-namespace {
-
-// posix_openpt takes O_RDWR and O_NOCTTY only (qemu-user refuses more); the rest by fcntl.
-int open_pty_master() {
-  const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
-  if (fd >= 0) {
-    (void)::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
-    (void)::fcntl(fd, F_SETFD, FD_CLOEXEC);
-  }
-  return fd;
-}
-
-std::string sys_error(int err) {
-  char buf[128];
-  return core::errno_text(err, buf, sizeof buf);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 // ---------------------------------------------------------------------------- pty
 
 bool PtyPair::open(std::string& error) {
-  master = open_pty_master();
+  master = hal::linux_backend::open_pty_master();
   if (master < 0) {
-    error = "wire simulation: no pseudo terminal (/dev/ptmx): " + sys_error(errno);
+    error = "wire simulation: no pseudo terminal (/dev/ptmx): " + core::errno_string(errno);
     return false;
   }
   if (::grantpt(master) != 0 || ::unlockpt(master) != 0) {
-    error = "wire simulation: pseudo terminal not unlocked: " + sys_error(errno);
+    error = "wire simulation: pseudo terminal not unlocked: " + core::errno_string(errno);
     return false;
   }
   char name[128];
   if (::ptsname_r(master, name, sizeof name) != 0) {
-    error = "wire simulation: ptsname: " + sys_error(errno);
+    error = "wire simulation: ptsname: " + core::errno_string(errno);
     return false;
   }
   slave = name;
   watch = ::open(name, O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (watch < 0) {
-    error = "wire simulation: " + slave + ": " + sys_error(errno);
+    error = "wire simulation: " + slave + ": " + core::errno_string(errno);
     return false;
   }
   // Raw from the start: an echoing line discipline would hand the device's bytes back to it.
@@ -184,7 +167,7 @@ hal::SpinningLidar* WireSim::add_lidar(core::Arena& arena, const hal::Clock& clo
   socklen_t len = sizeof a;
   if (l.tx < 0 || ::bind(l.tx, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
       ::getsockname(l.tx, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-    error = "wire simulation: lidar sender socket: " + sys_error(errno);
+    error = "wire simulation: lidar sender socket: " + core::errno_string(errno);
     return nullptr;
   }
   l.from_port = ntohs(a.sin_port);

@@ -44,5 +44,8 @@ target_link_libraries(strider_bench_nav_modes PRIVATE strider::nav strider::opti
 
 # Sensor decode throughput (issue 8): SCIP scans, lidar packets (and over loopback UDP), MAVLink.
 add_executable(strider_bench_sensors bench_sensors.cpp)
+find_package(JPEG REQUIRED)  # frames to decode, and libjpeg-turbo's speed for scale
 target_link_libraries(strider_bench_sensors PRIVATE strider::hal_linux strider::hal_sim
-  strider::hal_scip strider::hal_lidar strider::hal_mavlink strider::options)
+  strider::hal_scip strider::hal_lidar strider::hal_mavlink strider::hal_jpeg JPEG::JPEG
+  strider::options)
+target_include_directories(strider_bench_sensors PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)

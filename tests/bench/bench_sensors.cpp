@@ -17,10 +17,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <utility>
 #include <vector>
 
+#include "libjpeg_frames.hpp"
 #include "strider/core/arena.hpp"
+#include "strider/hal/jpeg/jpeg.hpp"
 #include "strider/hal/lidar/packets.hpp"
 #include "strider/hal/lidar/sweep.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
@@ -229,6 +233,65 @@ double mavlink_frames_per_s() {
   return median(rates);
 }
 
+// A 640 x 480 4:2:2 camera frame as MJPG sends it (libjpeg's standard tables, no DHT needed).
+std::vector<std::uint8_t> camera_jpeg(int w, int h) {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(w) * h * 3);
+  std::uint32_t rng = 99;
+  for (std::size_t y = 0; y < static_cast<std::size_t>(h); ++y) {
+    for (std::size_t x = 0; x < static_cast<std::size_t>(w) * 3; ++x) {
+      rng = rng * 1664525U + 1013904223U;
+      // Smooth shading with edges and a little noise, like an indoor scene.
+      rgb[y * w * 3 + x] = static_cast<std::uint8_t>((x / 3 + y) / 4 % 200 +
+                                                     ((x / 90 + y / 60) % 2) * 40 + (rng >> 29));
+    }
+  }
+  test::JpegEncodeOptions o;
+  o.quality = 80;
+  return test::encode_jpeg(rgb.data(), w, h, o, JCS_RGB);
+}
+
+// Strider's fixed-memory decoder and, for scale, libjpeg-turbo (SIMD, allocating per frame)
+// with the same replicated chroma.
+std::pair<double, double> jpeg_frames_per_s() {
+  constexpr int kW = 640, kH = 480;
+  const std::vector<std::uint8_t> frame = camera_jpeg(kW, kH);
+  std::vector<std::uint8_t> bgr(static_cast<std::size_t>(kW) * kH * 3);
+  core::Arena arena("bench-jpeg");
+  hal::jpeg::JpegDecoder dec;
+  if (!dec.init(arena, kW, kH)) return {0, 0};
+  std::vector<double> ours, turbo;
+  for (int rep = 0; rep < 5; ++rep) {
+    auto t0 = Clock::now();
+    int n = 0;
+    for (; n < 40; ++n) {
+      if (dec.decode(frame.data(), frame.size(), bgr.data(), kW, kH, kW * 3) !=
+          hal::jpeg::JpegError::kNone)
+        return {0, 0};
+    }
+    ours.push_back(n / seconds_since(t0));
+    t0 = Clock::now();
+    for (n = 0; n < 40; ++n) {
+      jpeg_decompress_struct d{};
+      jpeg_error_mgr err{};
+      d.err = jpeg_std_error(&err);
+      jpeg_create_decompress(&d);
+      jpeg_mem_src(&d, frame.data(), static_cast<unsigned long>(frame.size()));
+      (void)jpeg_read_header(&d, TRUE);
+      d.out_color_space = JCS_EXT_BGR;
+      d.do_fancy_upsampling = FALSE;
+      jpeg_start_decompress(&d);
+      while (d.output_scanline < d.output_height) {
+        JSAMPROW r = &bgr[static_cast<std::size_t>(d.output_scanline) * kW * 3];
+        jpeg_read_scanlines(&d, &r, 1);
+      }
+      jpeg_finish_decompress(&d);
+      jpeg_destroy_decompress(&d);
+    }
+    turbo.push_back(n / seconds_since(t0));
+  }
+  return {median(ours), median(turbo)};
+}
+
 }  // namespace
 }  // namespace strider
 
@@ -242,10 +305,16 @@ int main() {
       lidar_packets_per_s({hal::lidar::Model::kVlp16, 0, hal::lidar::ReturnMode::kDual});
   const double udp = udp_packets_per_s();
   const double mav = mavlink_frames_per_s();
+  const auto [jpeg, turbo] = jpeg_frames_per_s();
   std::printf(
       "lidar c16_v4_packets_per_s=%.0f vlp16_dual_packets_per_s=%.0f udp_packets_per_s=%.0f\n", c16,
       dual, udp);
   std::printf("lidar core share at 833 C16 packets/s: %.3f %%\n", 833.0 / c16 * 100.0);
+  std::printf(
+      "camera mjpg_640x480_frames_per_s=%.0f libjpeg_turbo_frames_per_s=%.0f "
+      "core_share_at_30_fps=%.1f "
+      "%%\n",
+      jpeg, turbo, jpeg > 0 ? 30.0 / jpeg * 100.0 : 0.0);
   std::printf("sensors scip_scans_per_s=%.0f lidar_packets_per_s=%.0f mavlink_frames_per_s=%.0f\n",
               scip, vlp, mav);
   return 0;

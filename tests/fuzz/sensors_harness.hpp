@@ -5,6 +5,7 @@
 //   spinning lidar: the MSOP decoder for every model, the DIFOP decoder for each version, the
 //     sweep assembler and the conversion to points;
 //   MAVLink: the frame parser, every message decoder, and the IMU driver fed the bytes.
+//   JPEG (MJPG camera frames): the header parser and the baseline decoder at the frame's size.
 // Nothing may crash, hang, read out of bounds or produce a non-finite value from finite input.
 #include <algorithm>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include <span>
 
 #include "strider/core/arena.hpp"
+#include "strider/hal/jpeg/jpeg.hpp"
 #include "strider/hal/lidar/packets.hpp"
 #include "strider/hal/lidar/sweep.hpp"
 #include "strider/hal/mavlink/mavlink_imu.hpp"
@@ -178,6 +180,34 @@ inline void run_mavlink(const std::uint8_t* data, std::size_t size) {
       for (int a = 0; a < 3; ++a)
         check(std::isfinite(out[k].accel[a]) && std::isfinite(out[k].gyro[a]));
     }
+  }
+}
+
+inline void run_jpeg(const std::uint8_t* data, std::size_t size) {
+  namespace jp = hal::jpeg;
+  constexpr std::uint32_t kMax = 256;
+  static core::Arena arena("fuzz-jpeg");
+  static jp::JpegDecoder dec;
+  static bool ready = dec.init(arena, kMax, kMax);
+  check(ready);
+  static std::uint8_t image[kMax * kMax * 3];
+  jp::JpegInfo info;
+  const jp::JpegError probed = dec.probe(data, size, info);
+  if (probed != jp::JpegError::kNone) {
+    check(dec.decode(data, size, image, 16, 16, 48) == probed);  // the same verdict
+    return;
+  }
+  check(info.width > 0 && info.height > 0 && (info.components == 1 || info.components == 3));
+  if (info.width > kMax || info.height > kMax) {
+    check(dec.decode(data, size, image, info.width, info.height, 3 * info.width) ==
+          jp::JpegError::kSize);
+    return;
+  }
+  const jp::JpegError e = dec.decode(data, size, image, info.width, info.height, 3 * info.width);
+  check(e != jp::JpegError::kSize && e != jp::JpegError::kCount);
+  if (info.width > 1) {
+    check(dec.decode(data, size, image, info.width - 1, info.height, 3 * info.width) ==
+          jp::JpegError::kSize);
   }
 }
 

@@ -1,6 +1,6 @@
 // The sensor fuzz harnesses in the ordinary test run (and under ASan / UBSan in the asan preset):
 // seeded mutations of valid traffic (a simulated Hokuyo's session, lidar packets of every model
-// and DIFOP, a MAVLink stream): bytes flipped, cut, duplicated, spliced.
+// and DIFOP, a MAVLink stream, MJPG frames): bytes flipped, cut, duplicated, spliced.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "libjpeg_frames.hpp"
 #include "sensors_harness.hpp"
 #include "strider/core/rng.hpp"
 #include "strider/hal/sim/sim_scip.hpp"
@@ -167,6 +168,45 @@ TEST(SensorsFuzz, MavlinkStreamsMutated) {
   for (int k = 0; k < 1500; ++k) {
     const std::vector<std::uint8_t> s = mutate(rng, base);
     run_mavlink(s.data(), s.size());
+  }
+}
+
+// A camera-like frame from libjpeg: `dht` false cuts the Huffman tables out as MJPG does.
+std::vector<std::uint8_t> jpeg_frame(int w, int h, int hs, int vs, unsigned restart, bool dht) {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(w) * h * 3);
+  for (std::size_t i = 0; i < rgb.size(); ++i) {
+    const std::size_t x = i % (static_cast<std::size_t>(w) * 3),
+                      y = i / (static_cast<std::size_t>(w) * 3);
+    rgb[i] = static_cast<std::uint8_t>((x * 7 + y * 13) ^ (x / 5));
+  }
+  test::JpegEncodeOptions o;
+  o.h = hs;
+  o.v = vs;
+  o.quality = 75;
+  o.restart = restart;
+  const std::vector<std::uint8_t> data = test::encode_jpeg(rgb.data(), w, h, o, JCS_RGB);
+  return dht ? data : test::strip_dht(data);
+}
+
+TEST(SensorsFuzz, JpegFramesMutated) {
+  core::Rng rng(11);
+  const std::vector<std::vector<std::uint8_t>> bases = {jpeg_frame(64, 48, 2, 1, 0, false),
+                                                        jpeg_frame(40, 32, 2, 2, 2, true),
+                                                        jpeg_frame(24, 24, 1, 1, 1, false)};
+  for (std::size_t i = 0; i < bases.size(); ++i) {
+    write_seed("jpeg", i, bases[i], 8192);
+    run_jpeg(bases[i].data(), bases[i].size());
+  }
+  for (int k = 0; k < 3000; ++k) {
+    std::vector<std::uint8_t> s = bases[rng.next() % bases.size()];
+    if (rng.uniform() < 0.7) {
+      const int flips = 1 + static_cast<int>(rng.next() % 4);
+      for (int e = 0; e < flips; ++e)
+        s[rng.next() % s.size()] = static_cast<std::uint8_t>(rng.next());
+    } else {
+      s = mutate(rng, s);
+    }
+    run_jpeg(s.data(), s.size());
   }
 }
 

@@ -226,20 +226,9 @@ def check_odrive(c, b, nodes):
                 json.dumps(rep["safety"]))
 
 
-def scip_fields(text):
-    out = {}
-    for line in text.splitlines():
-        if line.startswith("scip "):
-            for tok in line.split()[1:]:
-                if "=" in tok:
-                    k, v = tok.split("=", 1)
-                    out[k] = v.strip('"')
-    return out
-
-
 def check_usbacm(c, b):
     first = b.get("acm1", "")
-    f = scip_fields(first)
+    f = fields(first, "scip")
     c.check("exit 0" in first and f.get("state") == "streaming",
             "usbacm: the SCIP driver streams from the USB gadget through /dev/ttyACM0", first[-400:])
     c.check(f.get("vendor", "").startswith("Hokuyo") and f.get("ares") == "1440"
@@ -250,11 +239,34 @@ def check_usbacm(c, b):
     bad = sum(int(f.get(k, "1")) for k in ("bad_checksum", "bad_length", "bad_character", "bad_status"))
     c.check(bad == 0, "usbacm: no corrupt scans over USB", first[-400:])
     second = b.get("acm2", "")
-    g = scip_fields(second)
+    g = fields(second, "scip")
     c.check("exit 0" in second and g.get("state") == "streaming"
             and int(g.get("link_lost", "0")) >= 1 and int(g.get("connects", "0")) >= 2,
             "usbacm: unplugged and plugged back in, the driver reconnects and streams again",
             second[-400:])
+    listing = b.get("usb1", "")
+    u = fields(listing, "usb")
+    c.check("exit 0" in listing and u.get("device") == "15d1:0000" and u.get("serial") == "H0000001"
+            and "/dev/ttyACM0" in u.get("nodes", ""),
+            "usbacm: libusb finds the device by ids and serial; sysfs maps it to /dev/ttyACM0",
+            listing[-400:])
+    bulk = b.get("usb2", "")
+    s = fields(bulk, "scip")
+    bulk_scans = int(s.get("scans", "0"))
+    c.check("exit 0" in bulk and s.get("state") == "streaming" and bulk_scans >= 30,
+            f"usbacm: the SCIP driver streams over libusb bulk transfers ({bulk_scans} scans in 4 s)",
+            bulk[-600:])
+    usb_line = [l for l in bulk.splitlines() if l.startswith("scip usb ")]
+    ub = fields(usb_line[0][len("scip "):], "usb") if usb_line else {}
+    c.check(ub.get("resets") == "1" and int(ub.get("transfers", "0")) > 0
+            and ub.get("transfer_errors") == "0",
+            "usbacm: the port reset on request, then clean bulk transfers", bulk[-600:])
+    watch = b.get("usb3", "")
+    w = fields(watch, "usb")
+    c.check("exit 0" in watch and int(w.get("removals", "0")) >= 1
+            and int(w.get("arrivals", "0")) >= 1,
+            "usbacm: the unplug and replug seen as a removal and an arrival (kernel uevents)",
+            watch[-400:])
 
 
 def fields(text, prefix):
@@ -269,6 +281,7 @@ def fields(text, prefix):
 
 
 def check_v4l2(c, b):
+    """Returns the hand-off latency percentiles of the clean run (us)."""
     first = b.get("cam1", "")
     f = fields(first, "camera")
     c.check("exit 0" in first and f.get("driver") == "vivid" and f.get("format") == "YUYV"
@@ -297,6 +310,11 @@ def check_v4l2(c, b):
     c.check("exit 0" in rgbd and m("pairs") >= 3 and m("mean_abs_dt_ms") <= 100.0,
             "v4l2: colour and depth nodes paired by timestamp within the tolerance", rgbd[-400:])
     c.check(m("depth_nonzero_share") > 0.0, "v4l2: the depth node's 16-bit values reach the frame", rgbd[-400:])
+    p50, p99 = m("handoff_us_p50"), m("handoff_us_p99")
+    c.check(0 < p50 <= p99 < 1e6,
+            f"v4l2: RGB-D frame hand-off latency measured (p50 {p50:.0f} us, p99 {p99:.0f} us)",
+            rgbd[-400:])
+    return p50, p99
 
 
 def main():
@@ -319,10 +337,12 @@ def main():
         check_odrive(c, b, [0, 1, 2, 3])
     if "usbacm" in args.scenarios.split():
         check_usbacm(c, b)
+    h50 = h99 = None
     if "v4l2" in args.scenarios.split():
-        check_v4l2(c, b)
+        h50, h99 = check_v4l2(c, b)
     fmt = (lambda v: "na" if v is None else f"{v:.0f}")
-    print(f"target tests={c.n} failed={c.failed} estop_median_us={fmt(med)} estop_max_us={fmt(mx)}")
+    print(f"target tests={c.n} failed={c.failed} estop_median_us={fmt(med)} estop_max_us={fmt(mx)} "
+          f"camera_handoff_us_p50={fmt(h50)} camera_handoff_us_p99={fmt(h99)}")
     return 0 if c.failed == 0 else 1
 
 

@@ -10,7 +10,9 @@
 #   usbacm   a USB gadget (dummy_hcd, configfs ACM function) whose device side runs a simulated
 #            Hokuyo (strider-drive sim-sensor scip on /dev/ttyGS0), read by the SCIP driver
 #            through the host side's CDC-ACM tty (strider-drive sensor-check on /dev/ttyACM0);
-#            then unplugged and plugged back in under the running driver
+#            libusb finds it by ids and serial, maps it to its tty, resets it, and the SCIP
+#            driver reads the bulk endpoints directly (cdc_acm detached); then it is unplugged
+#            and plugged back in under the running driver, the uevents counted
 #   v4l2     the V4L2 capture driver on vivid (strider-drive sensor-check camera): format
 #            negotiation, mmap streaming, an unsupported format refused, then vivid's error
 #            injection (V4L2_BUF_FLAG_ERROR frames, dropped buffers, a disconnect)
@@ -186,6 +188,16 @@ run_usbacm() {
   sleep 0.5
   strider-drive sensor-check scip --device /dev/ttyACM0 --seconds 4 > /tmp/acm1.out 2>&1
   echo "exit $?" >> /tmp/acm1.out
+  # libusb: the device found by its ids and serial and mapped to its tty; then the SCIP driver
+  # on the bulk endpoints (cdc_acm detached), after a port reset; cdc_acm takes it back after.
+  strider-drive sensor-check usb --usb 15d1:0000:H0000001 > /tmp/usb1.out 2>&1
+  echo "exit $?" >> /tmp/usb1.out
+  strider-drive sensor-check scip --usb 15d1:0000:H0000001 --usb-reset --seconds 4 \
+    > /tmp/usb2.out 2>&1
+  echo "exit $?" >> /tmp/usb2.out
+  for _ in 1 2 3 4 5 6 7 8 9 10; do [ -e /dev/ttyACM0 ] && break; sleep 0.5; done
+  strider-drive sensor-check usb --usb 15d1 --watch 7 > /tmp/usb3.out 2>&1 &
+  watch=$!
   strider-drive sensor-check scip --device /dev/ttyACM0 --seconds 9 > /tmp/acm2.out 2>&1 &
   chk=$!
   sleep 3
@@ -195,10 +207,15 @@ run_usbacm() {
   usb_gadget plug
   wait $chk
   echo "exit $?" >> /tmp/acm2.out
+  wait $watch
+  echo "exit $?" >> /tmp/usb3.out
   kill -TERM $sim
   wait $sim
   emit acm1 /tmp/acm1.out
   emit acm2 /tmp/acm2.out
+  emit usb1 /tmp/usb1.out
+  emit usb2 /tmp/usb2.out
+  emit usb3 /tmp/usb3.out
   emit simscip /tmp/simscip.log
 }
 

@@ -8,7 +8,8 @@
 #   tests/target/run.sh --arch arm64 --drive build/jetson/app/strider-drive [--presses 24]
 #   tests/target/run.sh --arch amd64 --drive build/host/app/strider-drive
 #
-# Last line: target tests=N failed=M estop_median_us=... estop_max_us=...
+# Last line: target tests=N failed=M estop_median_us=... estop_max_us=... camera_handoff_us_p50=...
+# camera_handoff_us_p99=...
 # Exit 0 when every check passed, 1 when one failed, 77 (CTest: skipped) when something the
 # stage needs is missing; the message names it. Kernels come from $STRIDER_KERNEL_CACHE
 # (default /var/cache/strider/kernels, filled by scripts/setup --target); the arm64 libraries

@@ -46,3 +46,16 @@ endif()
 strider_test(strider_unit_lidar_cli SOURCES test_lidar_cli.cpp LIBS strider::app strider::hal_lidar LABELS unit)
 target_include_directories(strider_unit_lidar_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
 strider_test(strider_unit_v4l2 SOURCES test_v4l2.cpp LIBS strider::hal_linux LABELS unit)
+strider_test(strider_unit_usb SOURCES test_usb.cpp LIBS strider::hal_linux LABELS unit)
+# The JPEG decoder is checked against libjpeg-turbo (a test-only dependency, installed with
+# OpenCV); the allocation count needs the counting allocator, which asan forbids.
+find_package(JPEG REQUIRED)
+if(NOT STRIDER_SANITIZE)
+  strider_test(strider_unit_jpeg SOURCES test_jpeg.cpp ../integration/counting_allocator.cpp
+    LIBS strider::hal_jpeg JPEG::JPEG LABELS unit)
+  target_compile_definitions(strider_unit_jpeg PRIVATE STRIDER_COUNT_ALLOCATIONS=1)
+  target_include_directories(strider_unit_jpeg PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
+else()
+  strider_test(strider_unit_jpeg SOURCES test_jpeg.cpp LIBS strider::hal_jpeg JPEG::JPEG LABELS unit)
+endif()
+target_include_directories(strider_unit_jpeg PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)

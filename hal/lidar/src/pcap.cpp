@@ -8,11 +8,6 @@ namespace strider::hal::lidar {
 namespace {
 
 // Thread-safe error text.
-std::string sys_error(int err) {
-  char buf[128];
-  return core::errno_text(err, buf, sizeof buf);
-}
-
 constexpr std::uint32_t kMagicUs = 0xA1B2C3D4;
 constexpr std::uint32_t kMagicNs = 0xA1B23C4D;
 constexpr std::uint32_t kLinkNull = 0;
@@ -53,7 +48,7 @@ PcapReader::~PcapReader() {
 bool PcapReader::open(const std::string& path, std::string& error) {
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr) {
-    error = path + ": cannot be opened: " + sys_error(errno);
+    error = path + ": cannot be opened: " + core::errno_string(errno);
     return false;
   }
   std::uint8_t h[24];
@@ -187,7 +182,7 @@ PcapWriter::~PcapWriter() {
 bool PcapWriter::open(const std::string& path, std::string& error) {
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) {
-    error = path + ": cannot be written: " + sys_error(errno);
+    error = path + ": cannot be written: " + core::errno_string(errno);
     return false;
   }
   std::uint32_t h[6] = {kMagicNs, 0x00040002, 0, 0, 65535, kLinkEthernet};  // version 2.4

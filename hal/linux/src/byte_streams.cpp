@@ -18,11 +18,6 @@ namespace strider::hal::linux_backend {
 namespace {
 
 // Thread-safe error text.
-std::string sys_error(int err) {
-  char buf[128];
-  return core::errno_text(err, buf, sizeof buf);
-}
-
 bool resolve(const std::string& host, std::uint16_t port, sockaddr_in& out) {
   std::memset(&out, 0, sizeof out);
   out.sin_family = AF_INET;
@@ -63,6 +58,15 @@ bool baud_constant(std::uint32_t baud, unsigned& out) {
   return false;
 }
 
+int open_pty_master() {
+  const int fd = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (fd >= 0) {
+    (void)::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
+    (void)::fcntl(fd, F_SETFD, FD_CLOEXEC);
+  }
+  return fd;
+}
+
 FdStream::~FdStream() {
   FdStream::close();
 }
@@ -97,7 +101,7 @@ core::Status FdStream::read(std::span<std::uint8_t> buf, std::size_t& n) {
     }
     if (errno == EINTR) continue;
     if (errno == EAGAIN || errno == EWOULDBLOCK) return core::Status::ok();
-    error_ = sys_error(errno);  // ENODEV / EIO: unplugged; the driver reopens
+    error_ = core::errno_string(errno);  // ENODEV / EIO: unplugged; the driver reopens
     return {core::StatusCode::kIoError, "link read failed"};
   }
 }
@@ -118,7 +122,7 @@ core::Status FdStream::write(std::span<const std::uint8_t> bytes) {
       (void)::poll(&p, 1, 5);  // commands are a few bytes: a full link is an error, not a wait
       continue;
     }
-    error_ = w < 0 ? sys_error(errno) : "short write";
+    error_ = w < 0 ? core::errno_string(errno) : "short write";
     return {core::StatusCode::kIoError, "link write failed"};
   }
   return core::Status::ok();
@@ -133,7 +137,7 @@ core::Status SerialPort::open() {
   }
   fd_ = ::open(path_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
-    error_ = path_ + ": " + sys_error(errno);
+    error_ = path_ + ": " + core::errno_string(errno);
     return {core::StatusCode::kNotConnected, "serial port cannot be opened"};
   }
   // A raw tty with VMIN = VTIME = 0 reads 0 bytes when nothing is there; a vanished device
@@ -141,7 +145,7 @@ core::Status SerialPort::open() {
   stream_ = false;
   termios t{};
   if (tcgetattr(fd_, &t) != 0) {
-    error_ = path_ + ": not a terminal: " + sys_error(errno);
+    error_ = path_ + ": not a terminal: " + core::errno_string(errno);
     close();
     return {core::StatusCode::kInvalidArgument, "not a serial port"};
   }
@@ -153,7 +157,7 @@ core::Status SerialPort::open() {
   cfsetispeed(&t, speed);
   cfsetospeed(&t, speed);
   if (tcsetattr(fd_, TCSANOW, &t) != 0) {
-    error_ = path_ + ": " + sys_error(errno);
+    error_ = path_ + ": " + core::errno_string(errno);
     close();
     return {core::StatusCode::kIoError, "serial port cannot be configured"};
   }
@@ -174,14 +178,14 @@ core::Status TcpStream::open() {
   }
   fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0) {
-    error_ = sys_error(errno);
+    error_ = core::errno_string(errno);
     return {core::StatusCode::kIoError, "socket failed"};
   }
   const int one = 1;
   (void)setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
   if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     if (errno != EINPROGRESS) {
-      error_ = sys_error(errno);
+      error_ = core::errno_string(errno);
       close();
       return {core::StatusCode::kNotConnected, "connect failed"};
     }
@@ -190,7 +194,7 @@ core::Status TcpStream::open() {
     socklen_t len = sizeof err;
     if (::poll(&p, 1, timeout_ms_) != 1 || getsockopt(fd_, SOL_SOCKET, SO_ERROR, &err, &len) != 0 ||
         err != 0) {
-      error_ = err != 0 ? sys_error(err) : "connect timed out";
+      error_ = err != 0 ? core::errno_string(err) : "connect timed out";
       close();
       return {core::StatusCode::kNotConnected, "connect failed"};
     }
@@ -208,7 +212,7 @@ core::Status UdpStream::open() {
   }
   fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    error_ = sys_error(errno);
+    error_ = core::errno_string(errno);
     close();
     return {core::StatusCode::kNotConnected, "udp bind failed"};
   }
@@ -237,7 +241,7 @@ core::Status UdpStream::read(std::span<std::uint8_t> buf, std::size_t& n) {
       ::recvfrom(fd_, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &len);
   if (r < 0) {
     if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return core::Status::ok();
-    error_ = sys_error(errno);
+    error_ = core::errno_string(errno);
     return {core::StatusCode::kIoError, "udp receive failed"};
   }
   if (remote_.empty()) {  // answer whoever talks to us
@@ -258,7 +262,7 @@ core::Status UdpStream::write(std::span<const std::uint8_t> bytes) {
   const ssize_t w = ::sendto(fd_, bytes.data(), bytes.size(), MSG_DONTWAIT,
                              reinterpret_cast<sockaddr*>(&to), sizeof to);
   if (w != static_cast<ssize_t>(bytes.size())) {
-    error_ = w < 0 ? sys_error(errno) : "short datagram";
+    error_ = w < 0 ? core::errno_string(errno) : "short datagram";
     return {core::StatusCode::kIoError, "udp send failed"};
   }
   return core::Status::ok();

@@ -14,11 +14,6 @@ namespace strider::hal::linux_backend {
 namespace {
 
 // Thread-safe error text.
-std::string sys_error(int err) {
-  char buf[128];
-  return core::errno_text(err, buf, sizeof buf);
-}
-
 constexpr std::size_t kControl = CMSG_SPACE(sizeof(std::uint32_t)) + 16;
 
 struct Mmsg {
@@ -32,7 +27,7 @@ int open_udp(const std::string& bind_address, std::uint16_t port, int rcvbuf, in
              std::uint16_t& bound, std::string& error) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) {
-    error = std::string("socket: ") + sys_error(errno);
+    error = std::string("socket: ") + core::errno_string(errno);
     return -1;
   }
   // The default socket buffer (about 200 kB) holds a fraction of a second of packets; a loaded
@@ -56,7 +51,7 @@ int open_udp(const std::string& bind_address, std::uint16_t port, int rcvbuf, in
   }
   if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     error = "bind " + (bind_address.empty() ? std::string("0.0.0.0") : bind_address) + ":" +
-            std::to_string(port) + ": " + sys_error(errno);
+            std::to_string(port) + ": " + core::errno_string(errno);
     ::close(fd);
     return -1;
   }

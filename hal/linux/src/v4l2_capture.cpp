@@ -17,11 +17,6 @@ namespace strider::hal::linux_backend {
 
 namespace {
 
-std::string sys_error(int err) {
-  char buf[128];
-  return core::errno_text(err, buf, sizeof buf);
-}
-
 // ioctl with EINTR retried.
 int xioctl(int fd, unsigned long request, void* arg) {
   int r;
@@ -46,7 +41,7 @@ V4l2Capture::~V4l2Capture() {
 }
 
 core::Status V4l2Capture::fail(core::StatusCode code, const std::string& what, int err) {
-  error_ = cfg_.device + ": " + what + (err != 0 ? ": " + sys_error(err) : std::string());
+  error_ = cfg_.device + ": " + what + (err != 0 ? ": " + core::errno_string(err) : std::string());
   close();
   return {code, "v4l2 capture"};
 }
@@ -250,6 +245,7 @@ core::Status V4l2Capture::next(V4l2Frame& frame, int timeout_ms) {
     frame.stamp = static_cast<core::TimeNs>(b.timestamp.tv_sec) * core::kNsPerS +
                   static_cast<core::TimeNs>(b.timestamp.tv_usec) * core::kNsPerUs;
     frame.index = static_cast<int>(b.index);
+    frame.dequeued = clock_.now();
     ++counters_.frames;
     return core::Status::ok();
   }

@@ -36,14 +36,26 @@ void yuyv_to_bgr(const std::uint8_t* src, std::uint32_t width, std::uint32_t hei
 
 V4l2RgbdCamera::V4l2RgbdCamera(const V4l2RgbdConfig& cfg, const Clock& clock)
     : cfg_(cfg),
+      clock_(clock),
       color_(cfg.color, clock),
       depth_(cfg.depth, clock),
-      has_depth_(!cfg.depth.device.empty()) {
-  cfg_.color.formats[0] = kFourccYuyv;
-  cfg_.color.formats[1] = 0;
-}
+      has_depth_(!cfg.depth.device.empty()) {}
 
-core::Status V4l2RgbdCamera::init() {
+core::Status V4l2RgbdCamera::init(core::Arena& arena) {
+  bool mjpg = false;
+  for (const std::uint32_t f : cfg_.color.formats) {
+    if (f == 0) break;
+    if (f != kFourccYuyv && f != kFourccMjpg) {
+      return {core::StatusCode::kInvalidArgument, "rgbd: colour formats are YUYV and MJPG"};
+    }
+    mjpg = mjpg || f == kFourccMjpg;
+  }
+  if (cfg_.color.formats[0] == 0) {
+    return {core::StatusCode::kInvalidArgument, "rgbd: no colour format"};
+  }
+  if (mjpg && !jpeg_.init(arena, cfg_.intrinsics.width, cfg_.intrinsics.height)) {
+    return {core::StatusCode::kCapacityExceeded, "rgbd: JPEG decoder memory"};
+  }
   if (cfg_.color.width != cfg_.intrinsics.width || cfg_.color.height != cfg_.intrinsics.height ||
       (has_depth_ && (cfg_.depth.width != cfg_.intrinsics.width ||
                       cfg_.depth.height != cfg_.intrinsics.height))) {
@@ -56,11 +68,25 @@ core::Status V4l2RgbdCamera::init() {
   return core::Status::ok();
 }
 
-void V4l2RgbdCamera::deliver(RgbdFrame& out) {
+bool V4l2RgbdCamera::deliver(RgbdFrame& out) {
   const std::uint32_t w = cfg_.intrinsics.width, h = cfg_.intrinsics.height;
   const std::size_t px = static_cast<std::size_t>(w) * h;
-  if (out.color.size() >= px * 3)
-    yuyv_to_bgr(held_color_.data, w, h, color_.stride(), out.color.data());
+  if (out.color.size() >= px * 3) {
+    if (color_.format() == kFourccMjpg) {
+      const jpeg::JpegError e = jpeg_.decode(held_color_.data, held_color_.bytes, out.color.data(),
+                                             w, h, static_cast<std::size_t>(w) * 3);
+      if (e != jpeg::JpegError::kNone) {
+        ++counters_.jpeg_errors;
+        ++counters_.jpeg_error_kinds[static_cast<std::size_t>(e)];
+        jpeg_detail_ = jpeg_.detail();
+        color_.release(held_color_);
+        have_color_ = false;
+        return false;
+      }
+    } else {
+      yuyv_to_bgr(held_color_.data, w, h, color_.stride(), out.color.data());
+    }
+  }
   out.color_stamp = held_color_.stamp;
   if (has_depth_ && out.depth.size() >= px) {
     const std::uint32_t stride = depth_.stride();
@@ -75,6 +101,8 @@ void V4l2RgbdCamera::deliver(RgbdFrame& out) {
     out.depth_stamp = held_color_.stamp;
   }
   out.sequence = sequence_++;
+  last_handoff_ = clock_.now() - (has_depth_ ? std::max(held_color_.dequeued, held_depth_.dequeued)
+                                             : held_color_.dequeued);
   color_.release(held_color_);
   have_color_ = false;
   if (has_depth_) {
@@ -82,6 +110,7 @@ void V4l2RgbdCamera::deliver(RgbdFrame& out) {
     have_depth_ = false;
   }
   ++counters_.pairs;
+  return true;
 }
 
 core::Status V4l2RgbdCamera::read_frame(RgbdFrame& frame) {
@@ -98,13 +127,13 @@ core::Status V4l2RgbdCamera::read_frame(RgbdFrame& frame) {
     }
     if (!have_color_ || (has_depth_ && !have_depth_)) return core::Status::no_data();
     if (!has_depth_) {
-      deliver(frame);
-      return core::Status::ok();
+      if (deliver(frame)) return core::Status::ok();
+      continue;  // a colour frame that did not decode: the next one
     }
     const core::TimeNs dt = held_color_.stamp - held_depth_.stamp;
     if (dt <= cfg_.pair_tolerance && dt >= -cfg_.pair_tolerance) {
-      deliver(frame);
-      return core::Status::ok();
+      if (deliver(frame)) return core::Status::ok();
+      continue;  // the depth frame waits for the next colour frame
     }
     // The older one has no partner coming: let it go and look at its stream's next frame.
     if (dt > 0) {

@@ -11,6 +11,10 @@
 
 namespace strider::hal::linux_backend {
 
+// A pseudo terminal's master end, non-blocking and close-on-exec (posix_openpt takes O_RDWR
+// and O_NOCTTY only: qemu-user refuses more, so the rest is set by fcntl); -1 on failure.
+[[nodiscard]] int open_pty_master();
+
 class FdStream : public ByteStream {
  public:
   ~FdStream() override;

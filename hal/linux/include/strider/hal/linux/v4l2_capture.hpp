@@ -41,7 +41,8 @@ struct V4l2Frame {
   const std::uint8_t* data = nullptr;
   std::uint32_t bytes = 0;
   std::uint32_t sequence = 0;
-  core::TimeNs stamp = 0;  // the driver's (CLOCK_MONOTONIC when the device says so)
+  core::TimeNs stamp = 0;     // the driver's (CLOCK_MONOTONIC when the device says so)
+  core::TimeNs dequeued = 0;  // when DQBUF handed it to user space (the Clock's time)
   int index = -1;
 };
 
