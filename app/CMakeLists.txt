@@ -2,7 +2,7 @@ configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.
 
 strider_module(app
   SOURCES src/scheduler.cpp src/config.cpp src/tasks.cpp src/runtime.cpp src/report.cpp
-          src/planning.cpp src/map_io.cpp src/nav_report.cpp src/map_cli.cpp src/lidar_cli.cpp src/sensor_cli.cpp
+          src/planning.cpp src/map_io.cpp src/nav_report.cpp src/map_cli.cpp src/lidar_cli.cpp src/sensor_cli.cpp src/ffs_gadget.cpp
           src/map.cpp src/eval.cpp src/cli.cpp src/drive_setup.cpp src/drive_test.cpp
           src/wire_sim.cpp
   PUBLIC_DEPS strider::hal strider::hal_sim strider::perception strider::nav

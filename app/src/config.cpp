@@ -1,4 +1,5 @@
 #include "strider/app/config.hpp"
+#include "strider/hal/linux/usb.hpp"
 #include "strider/perception/point_ring.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -223,19 +224,42 @@ MountConfig read_mount(Reader& parent) {
   return m;
 }
 
-// Backends a simulated mission can run: `sim` calls the simulated sensor; `wire` runs the
-// Linux driver against the simulated device through real kernel interfaces (pty, loopback
-// UDP; docs/sensors.md). A camera has `sim` only until the V4L2 driver lands: naming anything
-// else is a configuration error, never a silent fallback.
+// Backends: `sim` calls the simulated sensor; `wire` runs the Linux driver against the
+// simulated device through real kernel interfaces (pty, loopback UDP); `linux` is the real
+// device (docs/sensors.md). A camera has no `wire` (no V4L2 device to simulate on a host).
 std::string read_backend(Reader& r, bool wire = true) {
-  if (!wire) return r.choice("backend", {"sim"});
-  return r.choice("backend", {"sim", "wire"});
+  if (!wire) return r.choice("backend", {"sim", "linux"});
+  return r.choice("backend", {"sim", "wire", "linux"});
+}
+
+std::string optional_string(Reader& r, const char* key) {
+  return r.has(key) ? r.string(key) : (r.mark(key), std::string());
 }
 
 ScannerConfig read_scanner(Reader r) {
   ScannerConfig s;
   s.backend = read_backend(r);
-  s.device = r.has("device") ? r.string("device") : (r.mark("device"), std::string());
+  s.device = optional_string(r, "device");
+  s.tcp = optional_string(r, "tcp");
+  s.usb = optional_string(r, "usb");
+  s.usb_reset = r.has("usb_reset") ? r.boolean("usb_reset") : (r.mark("usb_reset"), false);
+  s.baud = static_cast<std::uint32_t>(r.has("baud") ? r.integer("baud", 9600, 3000000)
+                                                    : (r.mark("baud"), 115200));
+  if (!s.tcp.empty()) {
+    const std::size_t colon = s.tcp.rfind(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == s.tcp.size())
+      r.fail("tcp", "expected HOST:PORT (192.168.0.10:10940), got '" + s.tcp + "'");
+  }
+  if (!s.usb.empty()) {
+    hal::linux_backend::UsbMatch m;
+    if (!hal::linux_backend::parse_usb_match(s.usb, m) || m.any_product)
+      r.fail("usb", "expected VID:PID[:SERIAL] in hex (15d1:0000), got '" + s.usb + "'");
+  }
+  if (s.backend == "linux") {
+    const int links = static_cast<int>(!s.device.empty()) + static_cast<int>(!s.tcp.empty()) +
+                      static_cast<int>(!s.usb.empty());
+    if (links != 1) r.fail("backend", "linux needs exactly one of device (a tty), tcp or usb");
+  }
   s.rate_hz = r.number("rate_hz", 1.0, 100.0);
   s.steps = static_cast<std::uint32_t>(r.integer("steps", 2, 10000));
   s.fov_deg = r.number("fov_deg", 1.0, 360.0);
@@ -309,6 +333,12 @@ RobotConfig read_robot(const std::string& file) {
       SpinningLidarConfig c;
       c.backend = read_backend(l);
       c.model = l.choice("model", {"c16", "vlp16"});
+      c.data_port = static_cast<std::uint16_t>(l.has("data_port") ? l.integer("data_port", 1, 65535)
+                                                                  : (l.mark("data_port"), 2368));
+      c.device_port = static_cast<std::uint16_t>(
+          l.has("device_port") ? l.integer("device_port", 0, 65535)
+                               : (l.mark("device_port"), c.model == "c16" ? 2369 : 0));
+      c.source = optional_string(l, "source");
       c.channels = static_cast<std::uint16_t>(l.integer("channels", 1, 128));
       c.rate_hz = l.number("rate_hz", 5.0, 20.0);
       c.azimuth_step_deg = l.number("azimuth_step_deg", 0.05, 2.0);
@@ -326,7 +356,15 @@ RobotConfig read_robot(const std::string& file) {
       Reader c = s.child("rgbd");
       RgbdConfig g;
       g.backend = read_backend(c, false);
-      g.device = c.has("device") ? c.string("device") : (c.mark("device"), std::string());
+      g.device = optional_string(c, "device");
+      g.depth_device = optional_string(c, "depth_device");
+      g.color_format = c.has("color_format") ? c.choice("color_format", {"YUYV", "MJPG"})
+                                             : (c.mark("color_format"), std::string("YUYV"));
+      g.depth_format = c.has("depth_format") ? c.choice("depth_format", {"Z16", "Y16"})
+                                             : (c.mark("depth_format"), std::string("Z16"));
+      g.pair_ms = c.number_or("pair_ms", 10.0, 0.1, 1000.0);
+      if (g.backend == "linux" && g.device.empty())
+        c.fail("device", "backend linux needs the colour node (/dev/videoN or /dev/v4l/by-id/...)");
       g.width = static_cast<std::uint32_t>(c.integer("width", 16, 4096));
       g.height = static_cast<std::uint32_t>(c.integer("height", 16, 4096));
       g.rate_hz = c.number("rate_hz", 1.0, 120.0);
@@ -343,7 +381,13 @@ RobotConfig read_robot(const std::string& file) {
     {
       Reader i = s.child("imu");
       rc.imu.backend = read_backend(i);
-      rc.imu.device = i.has("device") ? i.string("device") : (i.mark("device"), std::string());
+      rc.imu.device = optional_string(i, "device");
+      rc.imu.udp_port = static_cast<std::uint16_t>(
+          i.has("udp_port") ? i.integer("udp_port", 1, 65535) : (i.mark("udp_port"), 0));
+      rc.imu.baud = static_cast<std::uint32_t>(i.has("baud") ? i.integer("baud", 9600, 4000000)
+                                                             : (i.mark("baud"), 921600));
+      if (rc.imu.backend == "linux" && rc.imu.device.empty() == (rc.imu.udp_port == 0))
+        i.fail("backend", "linux needs exactly one of device (a tty) or udp_port");
       rc.imu.rate_hz = i.number("rate_hz", 10.0, 2000.0);
       rc.imu.mount = read_mount(i);
       i.finish();

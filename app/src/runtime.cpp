@@ -97,6 +97,23 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     return false;
   }
 
+  // A real device has no place in a simulated world: refused by name, never simulated instead.
+  {
+    const char* real = nullptr;
+    if (rc.coronal_lidar && rc.coronal_lidar->backend == "linux") real = "coronal_lidar";
+    if (rc.horizontal_lidar && rc.horizontal_lidar->backend == "linux") real = "horizontal_lidar";
+    if (rc.spinning_lidar && rc.spinning_lidar->backend == "linux") real = "spinning_lidar";
+    if (rc.rgbd && rc.rgbd->backend == "linux") real = "rgbd";
+    if (rc.imu.backend == "linux") real = "imu";
+    if (real != nullptr) {
+      error.set(
+          "init: %s: sensors.%s: backend linux reads the real device; a simulated mission runs "
+          "sim or wire (check the device with `strider sensor-check robot --robot %s --sensor %s`)",
+          rc.file.c_str(), real, rc.file.c_str(), real);
+      return false;
+    }
+  }
+
   // Sensors. Each gets its own noise stream derived from the mission seed.
   const hal::sim::RangeNoise range_noise{rc.sim.range_sigma_near, rc.sim.range_sigma_far,
                                          rc.sim.range_near_limit, rc.sim.grazing_deg};

@@ -1,5 +1,7 @@
 #include "sensor_cli.hpp"
 
+#include "ffs_gadget.hpp"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -17,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "strider/app/config.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/log.hpp"
 #include "strider/hal/jpeg/jpeg.hpp"
@@ -51,6 +54,7 @@ constexpr const char* kCheckUsage =
     "                                 [--depth-format Z16|Y16] [--width W] [--height H]\n"
     "                                 [--pair-ms MS] [--seconds S]\n"
     "       strider sensor-check usb --usb VID[:PID[:SERIAL]] [--usb-reset] [--watch S]\n"
+    "       strider sensor-check robot --robot FILE --sensor NAME [--seconds S]\n"
     "\n"
     "Reads the sensor with Strider's own driver for S seconds (default 5) and prints its\n"
     "identity, its rate and every failure counter (docs/sensors.md). Exit 0 when data came,\n"
@@ -69,16 +73,20 @@ constexpr const char* kCheckUsage =
     "           latency (DQBUF of a pair's later frame to both images in the consumer's buffers)\n"
     "  usb      the USB devices that match (hex ids, e.g. 15d1:0000 for a Hokuyo) with their\n"
     "           /dev nodes; --usb-reset resets the first; --watch counts arrivals and removals\n"
-    "           for S seconds (kernel uevents)\n";
+    "           for S seconds (kernel uevents)\n"
+    "  robot    the sensor NAME (coronal_lidar, horizontal_lidar, spinning_lidar, imu, rgbd) of a\n"
+    "           robot file whose backend is linux, at the link its keys give\n";
 
 constexpr const char* kSimUsage =
-    "usage: strider sim-sensor scip [--tty PATH] [--seconds S]\n"
+    "usage: strider sim-sensor scip [--tty PATH | --ffs DIR] [--seconds S]\n"
     "       strider sim-sensor mavlink [--tty PATH] [--seconds S]\n"
     "       strider sim-sensor lidar --to HOST:PORT [--model c16|vlp16] [--seconds S]\n"
     "\n"
     "A simulated sensor on a real link until S seconds pass (default: until SIGINT / SIGTERM):\n"
     "  scip     a UTM-30LX speaking SCIP 2.0 in a 4 x 6 m room, on a new pty (its path printed\n"
-    "           as `sim-sensor scip pty=PATH`) or on --tty (a USB gadget's /dev/ttyGS0)\n"
+    "           as `sim-sensor scip pty=PATH`), on --tty (a USB gadget's /dev/ttyGS0), or as a\n"
+    "           FunctionFS gadget function mounted at --ffs DIR (a vendor interface with a bulk\n"
+    "           pair; bind the gadget to its UDC once DIR/ep1 exists)\n"
     "  mavlink  a flight controller at rest: HEARTBEAT, and HIGHRES_IMU / ATTITUDE once asked\n"
     "  lidar    a spinning lidar at 600 rpm in a round room of 5 m, sending data packets\n";
 
@@ -110,7 +118,7 @@ bool stopped(const CliSignals& s) {
 }
 
 struct Options {
-  std::string device, tcp, source, model = "c16", tty, to, usb;
+  std::string device, tcp, source, model = "c16", tty, to, usb, ffs, robot, sensor;
   bool usb_reset = false;
   double watch = 0;
   double baud = 0, seconds = 5.0, steps = 0, udp = 0, port = hal::lidar::kDefaultDataPort;
@@ -154,6 +162,12 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
       o.tcp = v;
     } else if (a == "--usb") {
       o.usb = v;
+    } else if (a == "--ffs") {
+      o.ffs = v;
+    } else if (a == "--robot") {
+      o.robot = v;
+    } else if (a == "--sensor") {
+      o.sensor = v;
     } else if (a == "--watch") {
       if (!number(v, 0.1, 3600, o.watch)) return usage(err, cmd, "--watch needs 0.1..3600 s");
     } else if (a == "--source") {
@@ -710,6 +724,72 @@ int check_usb(const Options& o, std::FILE* out, std::FILE* err, const CliSignals
   return found.empty() ? 1 : 0;
 }
 
+// A robot file's sensor, at the link its keys name: the same checks, configured once.
+int check_robot_sensor(Options o, std::FILE* out, std::FILE* err, const CliSignals& signals) {
+  if (o.robot.empty() || o.sensor.empty())
+    return usage(err, "sensor-check", "robot needs --robot FILE and --sensor NAME");
+  RobotConfig rc;
+  try {
+    rc = load_robot(o.robot);
+  } catch (const ConfigError& e) {
+    std::fprintf(err, "strider sensor-check: %s\n", e.what());
+    return 2;
+  }
+  auto not_linux = [&](const std::string& backend) {
+    std::fprintf(err, "strider sensor-check: %s: sensors.%s.backend is %s, not linux\n",
+                 o.robot.c_str(), o.sensor.c_str(), backend.c_str());
+    return 2;
+  };
+  const std::optional<ScannerConfig>* scanner = nullptr;
+  if (o.sensor == "coronal_lidar") scanner = &rc.coronal_lidar;
+  if (o.sensor == "horizontal_lidar") scanner = &rc.horizontal_lidar;
+  if (scanner != nullptr) {
+    if (!*scanner) return usage(err, "sensor-check", "the robot file has no " + o.sensor);
+    const ScannerConfig& c = **scanner;
+    if (c.backend != "linux") return not_linux(c.backend);
+    o.device = c.device;
+    o.tcp = c.tcp;
+    o.usb = c.usb;
+    o.usb_reset = c.usb_reset;
+    o.baud = c.baud;
+    o.steps = c.steps;
+    return check_scip(o, out, err, signals);
+  }
+  if (o.sensor == "spinning_lidar") {
+    if (!rc.spinning_lidar)
+      return usage(err, "sensor-check", "the robot file has no spinning_lidar");
+    const SpinningLidarConfig& c = *rc.spinning_lidar;
+    if (c.backend != "linux") return not_linux(c.backend);
+    o.model = c.model;
+    o.port = c.data_port;
+    o.device_port = c.device_port;
+    o.source = c.source;
+    return check_lidar(o, out, err, signals);
+  }
+  if (o.sensor == "imu") {
+    if (rc.imu.backend != "linux") return not_linux(rc.imu.backend);
+    o.device = rc.imu.device;
+    o.udp = rc.imu.udp_port;
+    o.baud = rc.imu.baud;
+    return check_mavlink(o, out, err, signals);
+  }
+  if (o.sensor == "rgbd") {
+    if (!rc.rgbd) return usage(err, "sensor-check", "the robot file has no rgbd");
+    const RgbdConfig& c = *rc.rgbd;
+    if (c.backend != "linux") return not_linux(c.backend);
+    o.device = c.device;
+    o.depth = c.depth_device;
+    o.format = c.color_format;
+    o.depth_format = c.depth_format;
+    o.pair_ms = c.pair_ms;
+    o.width = c.width;
+    o.height = c.height;
+    return check_rgbd(o, out, err, signals);
+  }
+  return usage(err, "sensor-check",
+               "--sensor needs coronal_lidar, horizontal_lidar, spinning_lidar, imu or rgbd");
+}
+
 // ---------------------------------------------------------------------------- simulated sensors
 
 // A 4 x 6 m room around the sensor (1.5 m to the left wall, 1 m to the back).
@@ -930,8 +1010,10 @@ int cmd_sensor_check(int argc, const char* const* argv, std::FILE* out, std::FIL
   if (kind == "camera") return check_camera(o, out, err, signals);
   if (kind == "rgbd") return check_rgbd(o, out, err, signals);
   if (kind == "usb") return check_usb(o, out, err, signals);
-  return usage(err, "sensor-check",
-               "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera, rgbd, usb)");
+  if (kind == "robot") return check_robot_sensor(o, out, err, signals);
+  return usage(
+      err, "sensor-check",
+      "unknown sensor kind '" + kind + "' (scip, mavlink, lidar, camera, rgbd, usb, robot)");
 }
 
 int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
@@ -950,6 +1032,11 @@ int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE*
   if (const int rc = parse(argc, argv, "sim-sensor", out, err, o, help); rc != 0 || help) return rc;
   if (!o.seconds_given) o.seconds = 1e6;  // until a signal
   hal::linux_backend::LinuxClock clock;
+  if (kind == "scip" && !o.ffs.empty()) {
+    Room room;
+    hal::sim::SimScipDevice dev({}, clock, &room);
+    return serve_scip_ffs(o.ffs, dev, clock, o.seconds, signals, out, err);
+  }
   if (kind == "scip") {
     const int fd = open_device_end(o, "scip", out, err);
     if (fd < 0) return 1;

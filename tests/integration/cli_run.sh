@@ -161,6 +161,12 @@ pty="$(sed -n 's/^sim-sensor scip pty=//p' "$out/sim-scip.out")"
 grep -q '^scip state=streaming vendor="Hokuyo' "$out/check-scip.out"
 grep -q "^scip .*ares=1440 amin=0 amax=1080 afrt=540 scan_rpm=2400" "$out/check-scip.out"
 grep -Eq "^scip scans=[1-9][0-9]+ rate_hz=(39|40|41)\." "$out/check-scip.out" || { cat "$out/check-scip.out"; exit 1; }
+# The same sensor named in a robot file (the shipped real robot's, its tty moved to the pty).
+sed "s|device: /dev/serial/by-id/usb-Hokuyo_Data_Flex_for_USB_URG-Series_USB_Driver-if00|device: $pty|" \
+  "$src/config/robot/p3at_linux.yaml" > "$out/robot_linux.yaml"
+"$strider" sensor-check robot --robot "$out/robot_linux.yaml" --sensor coronal_lidar --seconds 2 \
+  > "$out/check-robot.out"
+grep -Eq "^scip scans=[1-9][0-9]+ rate_hz=(39|40|41)\." "$out/check-robot.out" || { cat "$out/check-robot.out"; exit 1; }
 kill "$sim"; wait "$sim" || true
 "$strider" sim-sensor mavlink --seconds 8 > "$out/sim-mav.out" 2>&1 &
 sim=$!

@@ -269,6 +269,29 @@ def check_usbacm(c, b):
             watch[-400:])
 
 
+def check_usbffs(c, b):
+    listing = b.get("ffs1", "")
+    u = fields(listing, "usb")
+    c.check("exit 0" in listing and u.get("device") == "15d1:00ff" and u.get("serial") == "F0000001"
+            and u.get("nodes") == "-",
+            "usbffs: libusb finds the FunctionFS device by ids and serial (no kernel driver, no node)",
+            listing[-400:])
+    bulk = b.get("ffs2", "")
+    s = fields(bulk, "scip")
+    scans = int(s.get("scans", "0"))
+    c.check("exit 0" in bulk and s.get("state") == "streaming" and scans >= 30
+            and s.get("vendor", "").startswith("Hokuyo"),
+            f"usbffs: the SCIP driver streams from a vendor-class interface over libusb ({scans} scans in 4 s)",
+            bulk[-600:])
+    usb_line = [l for l in bulk.splitlines() if l.startswith("scip usb ")]
+    ub = fields(usb_line[0][len("scip "):], "usb") if usb_line else {}
+    sim = fields(b.get("simffs", ""), "sim-sensor")
+    c.check(ub.get("resets") == "1" and ub.get("transfer_errors") == "0"
+            and int(sim.get("enables", "0")) >= 2 and int(sim.get("disables", "0")) >= 1,
+            "usbffs: the port reset reaches the gadget (disabled, enabled again), then clean transfers",
+            bulk[-400:] + b.get("simffs", "")[-300:])
+
+
 def fields(text, prefix):
     out = {}
     for line in text.splitlines():
@@ -338,6 +361,8 @@ def main():
     if "usbacm" in args.scenarios.split():
         check_usbacm(c, b)
     h50 = h99 = None
+    if "usbffs" in args.scenarios.split():
+        check_usbffs(c, b)
     if "v4l2" in args.scenarios.split():
         h50, h99 = check_v4l2(c, b)
     fmt = (lambda v: "na" if v is None else f"{v:.0f}")

@@ -13,6 +13,9 @@
 #            libusb finds it by ids and serial, maps it to its tty, resets it, and the SCIP
 #            driver reads the bulk endpoints directly (cdc_acm detached); then it is unplugged
 #            and plugged back in under the running driver, the uevents counted
+#   usbffs   a vendor-class gadget made with FunctionFS (sim-sensor scip --ffs on a bulk pair),
+#            which no kernel driver claims: libusb finds it by ids and serial, resets it, and
+#            the SCIP driver reads it over bulk transfers
 #   v4l2     the V4L2 capture driver on vivid (strider-drive sensor-check camera): format
 #            negotiation, mmap streaming, an unsupported format refused, then vivid's error
 #            injection (V4L2_BUF_FLAG_ERROR frames, dropped buffers, a disconnect)
@@ -217,6 +220,45 @@ run_usbacm() {
   emit usb2 /tmp/usb2.out
   emit usb3 /tmp/usb3.out
   emit simscip /tmp/simscip.log
+}
+
+# usbffs: a vendor-class USB device that no kernel driver claims, made with FunctionFS: the
+# gadget's function is strider-drive sim-sensor scip --ffs (a Hokuyo's SCIP on a bulk pair). The
+# host side reaches it through libusb only: found by ids and serial, reset, read.
+ffs=/sys/kernel/config/usb_gadget/vendor
+run_usbffs() {
+  mount -t configfs none /sys/kernel/config 2>/dev/null
+  [ -e "$gadget/UDC" ] && echo "" > "$gadget/UDC" 2>/dev/null  # the ACM gadget lets go
+  ls /sys/class/udc | head -1 > /tmp/udc
+  if ! mkdir -p "$ffs/strings/0x409" "$ffs/configs/c.1/strings/0x409" "$ffs/functions/ffs.scip"; then
+    echo "===SETUP-FAILED usb-ffs==="
+    return
+  fi
+  echo 0x15d1 > "$ffs/idVendor"
+  echo 0x00ff > "$ffs/idProduct"
+  echo "Strider test bed" > "$ffs/strings/0x409/manufacturer"
+  echo "SCIP over FunctionFS" > "$ffs/strings/0x409/product"
+  echo "F0000001" > "$ffs/strings/0x409/serialnumber"
+  echo "FFS" > "$ffs/configs/c.1/strings/0x409/configuration"
+  ln -s "$ffs/functions/ffs.scip" "$ffs/configs/c.1/"
+  mkdir -p /dev/ffs-scip
+  mount -t functionfs scip /dev/ffs-scip || { echo "===SETUP-FAILED functionfs==="; return; }
+  strider-drive sim-sensor scip --ffs /dev/ffs-scip --seconds 20 > /tmp/simffs.log 2>&1 &
+  sim=$!
+  for _ in 1 2 3 4 5 6 7 8 9 10; do [ -e /dev/ffs-scip/ep1 ] && break; sleep 0.3; done
+  cat /tmp/udc > "$ffs/UDC" || say "ffs: bind failed"
+  sleep 1
+  strider-drive sensor-check usb --usb 15d1:00ff > /tmp/ffs1.out 2>&1
+  echo "exit $?" >> /tmp/ffs1.out
+  strider-drive sensor-check scip --usb 15d1:00ff:F0000001 --usb-reset --seconds 4 \
+    > /tmp/ffs2.out 2>&1
+  echo "exit $?" >> /tmp/ffs2.out
+  echo "" > "$ffs/UDC"
+  kill -TERM $sim
+  wait $sim
+  emit ffs1 /tmp/ffs1.out
+  emit ffs2 /tmp/ffs2.out
+  emit simffs /tmp/simffs.log
 }
 
 # v4l2: the capture driver on vivid's first video node, YUYV 640x480: streaming, then vivid's

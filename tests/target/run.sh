@@ -41,13 +41,13 @@ case "$arch" in
     sysroot="${STRIDER_SYSROOT:-/var/cache/strider/sysroot-arm64}"
     busybox="$sysroot/bin/busybox" candump="$sysroot/usr/bin/candump"
     libdirs=("$sysroot/lib/aarch64-linux-gnu" "$sysroot/usr/lib/aarch64-linux-gnu")
-    robot="$here/robot_arm64.yaml" scenarios="${STRIDER_TARGET_SCENARIOS:-cia402 usbacm v4l2}"
+    robot="$here/robot_arm64.yaml" scenarios="${STRIDER_TARGET_SCENARIOS:-cia402 usbacm usbffs v4l2}"
     ;;
   amd64)
     qemu=qemu-system-x86_64 qemu_pkg=qemu-system-x86 console=ttyS0
     sysroot="" busybox=/bin/busybox candump=/usr/bin/candump
     libdirs=(/lib/x86_64-linux-gnu /usr/lib/x86_64-linux-gnu)
-    robot="$here/robot_amd64.yaml" scenarios="${STRIDER_TARGET_SCENARIOS:-cia402 odrive usbacm v4l2}" presses=0
+    robot="$here/robot_amd64.yaml" scenarios="${STRIDER_TARGET_SCENARIOS:-cia402 odrive usbacm usbffs v4l2}" presses=0
     ;;
   *) echo "run.sh: --arch arm64 or amd64" >&2; exit 2 ;;
 esac
@@ -121,11 +121,12 @@ for mod in vcan can-raw; do
 done
 [ -s "$root/modules.order" ] || skip "no SocketCAN modules (vcan, can-raw) in $deb"
 # USB without hardware: the dummy host / device controller pair, the gadget framework with
-# its ACM function (configfs) and the host's CDC-ACM driver: a Hokuyo-like USB serial device.
+# its ACM function (configfs) and the host's CDC-ACM driver: a Hokuyo-like USB serial device;
+# and FunctionFS, for a vendor-class device served from user space.
 # V4L2: the vivid test driver (a capture node with error injection) and its dependencies.
-for mod in configfs dummy_hcd usb_f_acm cdc_acm vivid; do
+for mod in configfs dummy_hcd usb_f_acm usb_f_fs cdc_acm vivid; do
   deps="$(modprobe -d "$kroot" -S "$kver" --show-depends "$mod" 2>/dev/null)" ||
-    skip "kernel module $mod missing in $deb (the usbacm / v4l2 scenarios need it)"
+    skip "kernel module $mod missing in $deb (the usbacm / usbffs / v4l2 scenarios need it)"
   for ko in $(echo "$deps" | awk '$1 == "insmod" {print $2}'); do
     name="$(basename "$ko")"
     grep -qx "$name" "$root/modules.order" && continue

@@ -107,6 +107,30 @@ TEST_P(BadConfig, StopsStartUpWithOneLineAndExitCode2) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadConfig,
     ::testing::Values(
+        BadCase{"LinuxScannerWithoutLink", "robot/p3at_sim.yaml",
+                "      backend: sim\n      device: /dev/serial/by-id/"
+                "usb-Hokuyo_Data_Flex_for_USB_URG-Series_USB_Driver-if00",
+                "      backend: linux",
+                "p3at_sim.yaml: robot.sensors.coronal_lidar.backend: linux needs exactly one of "
+                "device (a tty), tcp or usb"},
+        BadCase{"ScannerUsbIdMalformed", "robot/p3at_sim.yaml",
+                "    horizontal_lidar:           # Hokuyo UTM-30LX at the front, horizontal\n"
+                "      backend: sim",
+                "    horizontal_lidar:\n      backend: sim\n      usb: 15d1",
+                "p3at_sim.yaml: robot.sensors.horizontal_lidar.usb: expected VID:PID[:SERIAL] in "
+                "hex (15d1:0000), got '15d1'"},
+        BadCase{"ImuLinuxWithoutLink", "robot/p3at_sim.yaml", "    imu:\n      backend: sim",
+                "    imu:\n      backend: linux",
+                "p3at_sim.yaml: robot.sensors.imu.backend: linux needs exactly one of device (a "
+                "tty) or udp_port"},
+        BadCase{"RgbdColourFormat", "robot/p3at_sim.yaml", "      range_max: 10.0\n",
+                "      range_max: 10.0\n      color_format: RGB3\n",
+                "p3at_sim.yaml: robot.sensors.rgbd.color_format: expected one of"},
+        BadCase{"RealDeviceInASimulatedMission", "robot/p3at_sim.yaml",
+                "      backend: sim\n      device: /dev/serial/by-id/",
+                "      backend: linux\n      device: /dev/serial/by-id/",
+                "p3at_sim.yaml: sensors.coronal_lidar: backend linux reads the real device; a "
+                "simulated mission runs sim or wire"},
         BadCase{"UnknownKey", "default.yaml", "  alpha: 0.75", "  alpah: 0.75\n  alpha: 0.75",
                 "default.yaml: perception.alpah: unknown key (expected one of: alpha,"},
         BadCase{
@@ -159,14 +183,14 @@ INSTANTIATE_TEST_SUITE_P(
                 "      backend: sim\n      device: /dev/serial",
                 "      backend: hokuyo\n      device: /dev/serial",
                 "p3at_sim.yaml: robot.sensors.coronal_lidar.backend: expected one of: sim, wire, "
-                "got 'hokuyo'"},
+                "linux, got 'hokuyo'"},
         BadCase{
             "CameraHasNoWireBackend", "robot/p3at_sim.yaml",
             "    rgbd:                       # D435-like colour + depth camera looking forward\n"
             "      backend: sim",
             "    rgbd:                       # D435-like colour + depth camera looking forward\n"
             "      backend: wire",
-            "p3at_sim.yaml: robot.sensors.rgbd.backend: expected one of: sim, got 'wire'"},
+            "p3at_sim.yaml: robot.sensors.rgbd.backend: expected one of: sim, linux, got 'wire'"},
         BadCase{"NodeIdRange", "robot/p3at_sim.yaml", "right: [3, 4]", "right: [3, 300]",
                 "p3at_sim.yaml: robot.drives.right[1]: expected a CANopen node id in [1, 127], "
                 "got '300'"},
@@ -314,6 +338,32 @@ TEST(Config, EveryShippedWorldLoads) {
   const WorldConfig hall = load_world(base + "hall.yaml");
   EXPECT_GE(hall.spec.boxes.size(), 8U);
   EXPECT_GE(hall.goals.size(), 2U);
+}
+
+// The shipped real robot: every sensor on a Linux link, with the keys docs/sensors.md lists.
+TEST(Config, ShippedRealRobotNamesEveryLink) {
+  const RobotConfig r =
+      load_robot(std::string(STRIDER_SOURCE_DIR) + "/config/robot/p3at_linux.yaml");
+  ASSERT_TRUE(r.coronal_lidar && r.horizontal_lidar && r.spinning_lidar && r.rgbd);
+  EXPECT_EQ(r.coronal_lidar->backend, "linux");
+  EXPECT_EQ(r.coronal_lidar->device.rfind("/dev/serial/by-id/", 0), 0U);
+  EXPECT_EQ(r.coronal_lidar->baud, 115200U);
+  EXPECT_EQ(r.horizontal_lidar->tcp, "192.168.0.10:10940");
+  EXPECT_EQ(r.spinning_lidar->data_port, 2368);
+  EXPECT_EQ(r.spinning_lidar->device_port, 2369);
+  EXPECT_EQ(r.spinning_lidar->source, "192.168.1.200");
+  EXPECT_EQ(r.rgbd->color_format, "YUYV");
+  EXPECT_EQ(r.rgbd->depth_format, "Z16");
+  EXPECT_FALSE(r.rgbd->depth_device.empty());
+  EXPECT_EQ(r.imu.backend, "linux");
+  EXPECT_EQ(r.imu.baud, 921600U);
+  EXPECT_EQ(r.can.backend, "socketcan");
+  EXPECT_EQ(r.estop.backend, "gpiod");
+  // Link keys left out take their defaults (a C16 has its DIFOP port).
+  const RobotConfig sim =
+      load_robot(std::string(STRIDER_SOURCE_DIR) + "/config/robot/p3at_sim.yaml");
+  EXPECT_EQ(sim.spinning_lidar->device_port, 2369);  // c16
+  EXPECT_TRUE(sim.horizontal_lidar->tcp.empty());
 }
 
 TEST(Config, FaultScheduleIsRead) {

@@ -77,8 +77,9 @@ TEST(Usb, ReadsKernelUevents) {
   EXPECT_FALSE(lb::parse_uevent(uevent({"ACTION=add"}), e));
   // A bad PRODUCT never matches.
   for (const char* p : {"PRODUCT=", "PRODUCT=15d1", "PRODUCT=zz/0/1", "PRODUCT=15d1//1"}) {
-    ASSERT_TRUE(lb::parse_uevent(
-        uevent({"add@/x", "ACTION=add", "SUBSYSTEM=usb", "DEVTYPE=usb_device", p}), e));
+    // The event's fields view the message: it must outlive them.
+    const auto msg = uevent({"add@/x", "ACTION=add", "SUBSYSTEM=usb", "DEVTYPE=usb_device", p});
+    ASSERT_TRUE(lb::parse_uevent(msg, e));
     EXPECT_FALSE(lb::uevent_matches(e, m)) << p;
   }
 }

@@ -36,9 +36,17 @@ struct MountConfig {
   }
 };
 
+// A sensor's backend: `sim` (the simulated sensor), `wire` (the Linux driver against the
+// simulated device over real kernel interfaces) or `linux` (the real device, at the link keys
+// below; read by `strider sensor-check robot`, refused by a simulated mission).
 struct ScannerConfig {
-  std::string backend;  // sim | wire (the Linux driver against the simulated device)
+  std::string backend;  // sim | wire | linux
+  // The link, with backend linux exactly one of: a tty, host:port, or VID:PID[:SERIAL].
   std::string device;
+  std::string tcp;
+  std::string usb;
+  bool usb_reset = false;
+  std::uint32_t baud = 115200;
   double rate_hz = 40.0;
   std::uint32_t steps = 1081;
   double fov_deg = 270.0;
@@ -48,8 +56,11 @@ struct ScannerConfig {
 };
 
 struct SpinningLidarConfig {
-  std::string backend;
-  std::string model;  // c16 | vlp16
+  std::string backend;  // sim | wire | linux
+  std::string model;    // c16 | vlp16
+  std::uint16_t data_port = 2368;
+  std::uint16_t device_port = 0;  // C16 DIFOP (2369); 0 none
+  std::string source;             // accepted sender address; empty: any
   std::uint16_t channels = 16;
   double rate_hz = 10.0;
   double azimuth_step_deg = 0.2;
@@ -61,8 +72,12 @@ struct SpinningLidarConfig {
 };
 
 struct RgbdConfig {
-  std::string backend;
-  std::string device;
+  std::string backend;                // sim | linux
+  std::string device;                 // the colour node
+  std::string depth_device;           // empty: colour only
+  std::string color_format = "YUYV";  // YUYV | MJPG
+  std::string depth_format = "Z16";   // Z16 | Y16
+  double pair_ms = 10.0;
   std::uint32_t width = 640;
   std::uint32_t height = 480;
   double rate_hz = 30.0;
@@ -72,8 +87,10 @@ struct RgbdConfig {
 };
 
 struct ImuConfig {
-  std::string backend;
-  std::string device;
+  std::string backend;         // sim | wire | linux
+  std::string device;          // a serial tty, or
+  std::uint16_t udp_port = 0;  // the UDP port a flight controller sends to
+  std::uint32_t baud = 921600;
   double rate_hz = 200.0;
   MountConfig mount{};
 };

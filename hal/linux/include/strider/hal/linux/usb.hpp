@@ -55,6 +55,7 @@ struct UsbDeviceInfo {
 [[nodiscard]] bool reset_usb_device(const UsbMatch& match, std::string& error);
 
 // A kernel uevent (NETLINK_KOBJECT_UEVENT): "add@/devices/...\0ACTION=add\0SUBSYSTEM=usb\0...".
+// The fields view the message, which must outlive them.
 struct Uevent {
   std::string_view action, subsystem, devtype, product, devname, devpath;
 };
