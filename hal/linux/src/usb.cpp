@@ -40,10 +40,9 @@ std::string port_path_of(libusb_device* dev) {
   return p;
 }
 
-// Every matching device of a libusb context, with its sysfs attributes and nodes.
-void list_devices(libusb_context* ctx, const UsbMatch& m, const std::string& sysfs,
-                  std::vector<UsbDeviceInfo>& out, std::vector<libusb_device*>* handles,
-                  libusb_device** list) {
+// Every matching device of a libusb device list, with its sysfs attributes and nodes.
+void list_devices(const UsbMatch& m, const std::string& sysfs, std::vector<UsbDeviceInfo>& out,
+                  std::vector<libusb_device*>* handles, libusb_device** list) {
   for (std::size_t i = 0; list[i] != nullptr; ++i) {
     libusb_device* dev = list[i];
     libusb_device_descriptor d{};
@@ -63,7 +62,6 @@ void list_devices(libusb_context* ctx, const UsbMatch& m, const std::string& sys
     out.push_back(std::move(info));
     if (handles != nullptr) handles->push_back(dev);
   }
-  (void)ctx;
 }
 
 std::string usb_error(const char* what, int rc) {
@@ -139,7 +137,7 @@ bool find_usb_devices(const UsbMatch& match, std::vector<UsbDeviceInfo>& out, st
     libusb_exit(ctx);
     return false;
   }
-  list_devices(ctx, match, sysfs_root, out, nullptr, list);
+  list_devices(match, sysfs_root, out, nullptr, list);
   libusb_free_device_list(list, 1);
   libusb_exit(ctx);
   return true;
@@ -286,7 +284,7 @@ core::Status UsbBulkStream::open() {
   }
   std::vector<UsbDeviceInfo> found;
   std::vector<libusb_device*> devs;
-  list_devices(ctx_, cfg_.match, "/sys", found, &devs, list);
+  list_devices(cfg_.match, "/sys", found, &devs, list);
   if (devs.empty()) {
     libusb_free_device_list(list, 1);
     char ids[48];
