@@ -4,7 +4,7 @@ strider_module(app
   SOURCES src/scheduler.cpp src/config.cpp src/tasks.cpp src/runtime.cpp src/report.cpp
           src/planning.cpp src/map_io.cpp src/nav_report.cpp src/map_cli.cpp src/lidar_cli.cpp src/sensor_cli.cpp src/ffs_gadget.cpp
           src/map.cpp src/eval.cpp src/cli.cpp src/drive_setup.cpp src/drive_test.cpp
-          src/wire_sim.cpp
+          src/wire_sim.cpp src/stair_dataset.cpp src/stairs_cli.cpp src/stair_task.cpp
   PUBLIC_DEPS strider::hal strider::hal_sim strider::perception strider::nav
   PRIVATE_DEPS strider::hal_canopen strider::hal_odrive strider::hal_linux strider::hal_lidar
                strider::hal_scip strider::hal_mavlink yaml-cpp Threads::Threads opencv_core

@@ -11,6 +11,7 @@ scheduler:
     perception: {priority: 60, cpu: -1}     # 40 Hz: scans, camera, spinning lidar
     slow:       {priority: 40, cpu: -1}     # 10 Hz: health
     planning:   {priority: 30, cpu: -1}     # 10 Hz: mapping, costmaps, planners
+    vision:     {priority: 50, cpu: -1}     # 33 Hz: RGB-D stair detection
 perception:
   point_ring:                   # the circular point buffer: 3 minutes of a 40 Hz Hokuyo
     seconds: 180
@@ -65,6 +66,27 @@ perception:
     merge_radius: 0.6           # m: a detection this close to a known door is that door
     max_doors: 128              # world-frame list capacity
     max_stairs: 32
+  stair_vision:                 # RGB-D stair detection on every camera frame (docs/perception.md)
+    enabled: true
+    model: models/stairs_geometric.yml   # relative to this file; models/stairs_thesis.yml: the thesis'
+    dilate_kernel: [20, 10]     # px, elliptical
+    canny: [25, 40]             # low, high thresholds on the L1 gradient
+    hough:                      # progressive probabilistic Hough transform
+      rho: 1.0                  # px
+      theta_deg: 3.0
+      threshold: 40             # votes (the thesis: 75, which misses most robot-eye flights)
+      min_length: 40            # px; also the shortest line kept
+      max_gap: 5                # px
+      max_lines: 256
+      track_edges: true         # follow an edge up to the angle bin's width off the bin (false: OpenCV's walk)
+    max_line_angle_deg: 80      # lines this steep or steeper are dropped
+    duplicate_px: 5             # midpoints this close: keep the longer line
+    group_slope_deg: 1.5        # parallel lines of a group differ by less
+    group_window_px: 85         # consecutive lines of a group are at most this far apart
+    min_group_lines: 2
+    max_range: 10.0             # m: depth scale; groups with a depth beyond are rejected
+    ring_frames: 4              # camera -> detector FIFO; frames beyond it are dropped, counted
+    confirm_frames: 3           # a flight only the camera saw counts after this many detections
 navigation:                     # mapping, costmaps, planners, recovery (docs/navigation.md)
   mapping:                      # occupancy grid by ray casting (the service-robot thesis)
     resolution: 0.05            # m per cell; the costmaps share the lattice

@@ -16,6 +16,7 @@
 #include "lidar_cli.hpp"
 #include "map_cli.hpp"
 #include "sensor_cli.hpp"
+#include "stairs_cli.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
@@ -31,6 +32,9 @@ constexpr const char* kUsage =
     "commands:\n"
     "  run         run a mission (simulated HAL: lockstep on the simulated clock)\n"
     "  eval        score a run's detections against a world's ground truth\n"
+    "  eval stairs score the RGB-D stair classifier on a dataset (sensitivity, specificity, fps)\n"
+    "  dataset stairs  render labelled RGB-D frames of a world's stairs and hard negatives\n"
+    "  train stairs    train the RGB-D stair classifier on datasets\n"
     "  drive-test  the drive stack alone on real SocketCAN / GPIO, wheels off the ground\n"
     "  sim-drives  simulated motor controllers on a real CAN interface (a drive-test peer)\n"
     "  map         build an occupancy map from a keyframe file (poses + map points)\n"
@@ -296,7 +300,12 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   }
   if (cmd == "run") return cmd_run(argc - 2, argv + 2, out, err, signals);
   if (cmd == "version" || cmd == "--version") return cmd_version(argc - 2, argv + 2, out, err);
+  if (cmd == "eval" && argc >= 3 && std::string_view(argv[2]) == "stairs") {
+    return cmd_eval_stairs(argc - 3, argv + 3, out, err);
+  }
   if (cmd == "eval") return cmd_eval(argc - 2, argv + 2, out, err);
+  if (cmd == "dataset") return cmd_dataset(argc - 2, argv + 2, out, err);
+  if (cmd == "train") return cmd_train(argc - 2, argv + 2, out, err);
   if (cmd == "drive-test") return cmd_drive_test(argc - 2, argv + 2, out, err, signals);
   if (cmd == "sim-drives") return cmd_sim_drives(argc - 2, argv + 2, out, err, signals);
   if (cmd == "map") return cmd_map(argc - 2, argv + 2, out, err);

@@ -659,6 +659,48 @@ void read_structures(Reader& r, perception::StructureParams& s) {
   r.finish();
 }
 
+void read_stair_vision(Reader& r, const std::string& file, StairVisionConfig& c) {
+  c.enabled = r.boolean("enabled");
+  c.model = resolve(file, r.string("model"));
+  perception::StairVisionParams& v = c.vision;
+  const auto kernel = r.numbers<2>("dilate_kernel", 1, 63);
+  v.dilate_width = static_cast<std::uint32_t>(kernel[0]);
+  v.dilate_height = static_cast<std::uint32_t>(kernel[1]);
+  if (kernel[0] != std::floor(kernel[0]) || kernel[1] != std::floor(kernel[1])) {
+    r.fail("dilate_kernel", "expected whole pixels [width, height]");
+  }
+  const auto canny = r.numbers<2>("canny", 1, 2000);
+  if (canny[1] < canny[0]) r.fail("canny", "expected [low, high] with low <= high");
+  v.canny_low = static_cast<std::uint32_t>(canny[0]);
+  v.canny_high = static_cast<std::uint32_t>(canny[1]);
+  {
+    Reader h = r.child("hough");
+    v.hough_rho = h.number("rho", 0.1, 10.0);
+    v.hough_theta_deg = h.number("theta_deg", 0.1, 45.0);
+    v.hough_threshold = static_cast<std::uint32_t>(h.integer("threshold", 2, 100000));
+    v.min_line_length = static_cast<std::uint32_t>(h.integer("min_length", 2, 10000));
+    v.max_line_gap = static_cast<std::uint32_t>(h.integer("max_gap", 0, 1000));
+    v.max_lines = static_cast<std::uint32_t>(h.integer("max_lines", 8, 100000));
+    v.hough_track_edges = h.boolean("track_edges");
+    h.finish();
+  }
+  v.max_line_angle_deg = r.number("max_line_angle_deg", 1.0, 90.0);
+  v.duplicate_px = r.number("duplicate_px", 0.0, 100.0);
+  v.group_slope_deg = r.number("group_slope_deg", 0.0, 45.0);
+  v.group_window_px = r.number("group_window_px", 1.0, 2000.0);
+  v.min_group_lines = static_cast<std::uint32_t>(r.integer("min_group_lines", 2, 64));
+  v.max_range_m = static_cast<float>(r.number("max_range", 0.5, 50.0));
+  c.ring_frames = static_cast<std::uint32_t>(r.integer("ring_frames", 1, 64));
+  c.rule_set = r.has("rule");
+  if (c.rule_set) {
+    (void)perception::parse_stair_rule(r.choice("rule", {"both", "positive", "negative", "margin"}),
+                                       c.rule);
+  }
+  c.margin = r.number_or("margin", 0.0, -100.0, 100.0);
+  c.confirm_frames = static_cast<std::uint32_t>(r.integer("confirm_frames", 1, 1000));
+  r.finish();
+}
+
 ParamsConfig read_params(const std::string& file) {
   Reader top(load_file(file), file, "");
   ParamsConfig p;
@@ -800,6 +842,10 @@ ParamsConfig read_params(const std::string& file) {
       if (p.structures.floor_max_z <= z_lo || p.structures.floor_max_z >= z_hi) {
         st.fail("floor_max_z", inside);
       }
+    }
+    {
+      Reader sv = pr.child("stair_vision");
+      read_stair_vision(sv, file, p.stair_vision);
     }
     pr.finish();
   }

@@ -126,8 +126,21 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   for (const Detection& d : p.door_detections) {
     rect(img, v, d.x, d.y, d.yaw, 0.5 * std::max(0.3, d.size), 0.15, cv::Scalar(0, 0, 230), -1);
   }
+  // The camera's individual stair detections (magenta ticks across the edges), then the
+  // flights: a green triangle, ringed in magenta when the camera saw the flight.
+  const StairVisionTask& sv = p.stair_task;
+  const std::size_t marks = std::min(sv.mark_count, StairVisionTask::kMarks);
+  for (std::size_t i = 0; i < marks; ++i) {
+    const CameraStairMark& m = sv.marks[i];
+    const double hx = -std::sin(m.yaw) * 0.5 * m.width, hy = std::cos(m.yaw) * 0.5 * m.width;
+    cv::line(img, v.px(m.x - hx, m.y - hy), v.px(m.x + hx, m.y + hy), cv::Scalar(200, 0, 200), 1,
+             cv::LINE_AA);
+  }
   for (const Detection& d : p.stair_detections) {
     cv::drawMarker(img, v.px(d.x, d.y), cv::Scalar(0, 170, 0), cv::MARKER_TRIANGLE_UP, 22, 3);
+    if ((d.sensors & perception::kSeenByCamera) != 0) {
+      cv::circle(img, v.px(d.x, d.y), 15, cv::Scalar(200, 0, 200), 2, cv::LINE_AA);
+    }
   }
 
   // Legend and a scale bar (whole metres, about a fifth of the width).
@@ -150,7 +163,8 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
               cv::Point(std::min(cols - 10, 10 + bar + 70), base + 2), cv::FONT_HERSHEY_SIMPLEX,
               0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   cv::putText(img,
-              "doors: red outline (truth), red fill (detected)   recesses: orange   stairs: green",
+              "doors: red outline (truth), red fill (detected)   recesses: orange   stairs: green "
+              "(magenta: camera)",
               cv::Point(10, base + 24), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1,
               cv::LINE_AA);
   try {

@@ -63,6 +63,7 @@ void PerceptionOut::publish(const perception::StructureMap& structures, std::uin
   s.version = version;
   for (std::size_t i = 0; i < structures.stair_count() && s.count < SemanticSnapshot::kMax; ++i) {
     const perception::Stairs& st = structures.stairs()[i];
+    if (!perception::confirmed(st, camera_confirm_frames)) continue;
     s.items[s.count++] = {static_cast<float>(st.x),     static_cast<float>(st.y),
                           static_cast<float>(st.yaw),   static_cast<float>(st.length),
                           static_cast<float>(st.width), 1};

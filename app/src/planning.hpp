@@ -62,6 +62,7 @@ struct SemanticSnapshot {
 struct PerceptionOut {
   core::SeqLock<SemanticSnapshot> semantic;
   std::atomic<std::uint32_t> queued_chunks{0};
+  std::uint32_t camera_confirm_frames = 3;  // set at init (perception.stair_vision)
   void publish(const perception::StructureMap& structures, std::uint32_t version);
 };
 

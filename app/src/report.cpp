@@ -286,6 +286,30 @@ void write_stream(JsonWriter& j, const Parts& p) {
     j.field("label_jobs_dropped", p.labeler.dropped());
     j.end_object();
   }
+  if (p.stair_task.ring != nullptr) {
+    // The RGB-D stair detector (docs/perception.md, "RGB-D stairs").
+    const StairVisionTask& t = p.stair_task;
+    const CameraStairMerge& cm = p.chunk_task.camera_stairs;
+    j.begin_object("stair_vision");
+    j.field("variant", perception::to_string(t.classifier.variant()));
+    j.field("rule", perception::to_string(t.classifier.rule()));
+    j.field("margin", t.classifier.margin());
+    j.field("memory_bytes", static_cast<std::uint64_t>(t.vision.bytes()));
+    j.field("frames_queued", p.stair_ring.pushed());
+    j.field("frames_dropped", p.stair_ring.dropped());
+    j.field("frames", t.frames);
+    j.field("stair_frames", t.stair_frames);
+    j.field("no_pose", t.no_pose);
+    j.field("unprojected", t.unprojected);
+    j.field("implausible", t.implausible);
+    j.field("handoff_drops", t.handoff_drops);
+    j.field("merged", cm.merged);
+    j.field("new_stairs", cm.new_stairs);
+    j.field("list_full", cm.list_full);
+    j.field("refuted_by_lidar", p.structures.camera_refuted());
+    j.field("groups_depth_rejected", t.vision.depth_rejected());
+    j.end_object();
+  }
   j.begin_object("pose_history");
   j.field("extrapolated", p.pose_history.extrapolated());
   j.field("clamped", p.pose_history.clamped());
@@ -502,6 +526,11 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
         j.field("width", d.size);
       } else {
         j.field("steps", static_cast<std::int64_t>(std::lround(d.size)));
+        j.begin_array("sensors");
+        if ((d.sensors & perception::kSeenByLidar) != 0) j.field(nullptr, "lidar");
+        if ((d.sensors & perception::kSeenByCamera) != 0) j.field(nullptr, "camera");
+        j.end_array();
+        j.field("camera_frames", static_cast<std::uint64_t>(d.camera_frames));
       }
       j.field("score", d.score);
       j.end_object();

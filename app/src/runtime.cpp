@@ -240,12 +240,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   if (rc.rgbd) {
     const RgbdConfig& c = *rc.rgbd;
     hal::sim::SimRgbdConfig cc;
-    cc.intrinsics.width = c.width;
-    cc.intrinsics.height = c.height;
-    cc.intrinsics.fx = static_cast<float>(c.fx);
-    cc.intrinsics.fy = static_cast<float>(c.fy);
-    cc.intrinsics.cx = static_cast<float>(c.cx);
-    cc.intrinsics.cy = static_cast<float>(c.cy);
+    cc.intrinsics = c.intrinsics();
     cc.rate_hz = static_cast<float>(c.rate_hz);
     cc.range_max = static_cast<float>(c.range_max);
     cc.mount = c.mount.pose();
@@ -255,6 +250,22 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     if (!p.rgbd->init(p.hal_arena) || !p.camera_task.init(p.perception_arena, *p.rgbd)) {
       error.set("init: camera buffers");
       return false;
+    }
+    const StairVisionConfig& sv = config_.params.stair_vision;
+    if (sv.enabled) {
+      const hal::CameraIntrinsics& k = p.rgbd->intrinsics();
+      std::string why;
+      if (!p.stair_ring.init(p.perception_arena, sv.ring_frames,
+                             static_cast<std::size_t>(k.width) * k.height) ||
+          !p.stair_task.init(p.perception_arena, k, sv.model, sv.vision, &why)) {
+        error.set("init: stair vision: %s", why.empty() ? "arena too small" : why.c_str());
+        return false;
+      }
+      if (sv.rule_set) p.stair_task.classifier.set_rule(sv.rule, sv.margin);
+      p.camera_task.stairs = &p.stair_ring;
+      p.stair_task.ring = &p.stair_ring;
+      p.chunk_task.camera_stairs.detections = &p.stair_task.detections;
+      p.perception_out.camera_confirm_frames = sv.confirm_frames;
     }
   }
 
@@ -440,6 +451,9 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
     } else if (n == "rgbd") {
       if (!p.rgbd) continue;
       fn = bind_task<CameraTask, &CameraTask::run>(p.camera_task);
+    } else if (n == "stair_vision") {
+      if (p.stair_task.ring == nullptr) continue;
+      fn = bind_task<StairVisionTask, &StairVisionTask::run>(p.stair_task);
     } else if (n == "lidar_ingest") {
       if (!p.lidar) continue;
       fn = bind_task<LidarTask, &LidarTask::run>(p.lidar_task);
@@ -828,7 +842,9 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
   }
   for (std::size_t i = 0; i < p.structures.stair_count(); ++i) {
     const perception::Stairs& s = p.structures.stairs()[i];
-    p.stair_detections.push_back({s.x, s.y, s.yaw, static_cast<double>(s.steps), s.score});
+    if (!perception::confirmed(s, p.perception_out.camera_confirm_frames)) continue;
+    p.stair_detections.push_back(
+        {s.x, s.y, s.yaw, static_cast<double>(s.steps), s.score, s.sensors, s.camera_frames});
   }
   summary.route_done = mission_done();
   summary.wall_time_s = core::to_seconds(p.host_clock.now() - wall0);

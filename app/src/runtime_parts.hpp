@@ -8,6 +8,7 @@
 #include "event_log.hpp"
 #include "faults.hpp"
 #include "planning.hpp"
+#include "stair_task.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
 #include "strider/core/arena.hpp"
@@ -75,6 +76,8 @@ struct Runtime::Parts {
   ScanTask scan_task;
   LidarTask lidar_task;
   CameraTask camera_task;
+  StairFrameRing stair_ring;
+  StairVisionTask stair_task;
   DriveMasters masters;
   CanTask can_task;
   std::optional<DriveTask> drive_task;

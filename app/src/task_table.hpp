@@ -5,7 +5,14 @@
 
 namespace strider::app {
 
-enum GroupId : std::uint8_t { kFast = 0, kControl = 1, kPerception = 2, kSlow = 3, kPlanning = 4 };
+enum GroupId : std::uint8_t {
+  kFast = 0,
+  kControl = 1,
+  kPerception = 2,
+  kSlow = 3,
+  kPlanning = 4,
+  kVision = 5
+};
 
 struct GroupRow {
   const char* name;
@@ -27,6 +34,7 @@ inline constexpr GroupRow kGroupTable[] = {
   {"perception", 25'000},
   {"slow",      100'000},
   {"planning",  100'000},
+  {"vision",     30'000},  // faster than the camera's 30 frames/s, so the FIFO drains
 };
 
 // Budgets are the measured worst case on the development machine with margin; the report's
@@ -47,6 +55,7 @@ inline constexpr TaskRow kTaskTable[] = {
   {"health",         kSlow,          100'000,       200,     0},
   {"mapping",        kPlanning,      100'000,    20'000,     0},
   {"local_plan",     kPlanning,      100'000,    40'000,     1},
+  {"stair_vision",   kVision,         30'000,    12'000,     0},
 };
 // clang-format on
 

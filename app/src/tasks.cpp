@@ -127,6 +127,9 @@ void ChunkTask::run(core::TimeNs now) {
                                (stream->chunk_in_progress() || stage != Stage::kChunking ? 1 : 0);
     out->queued_chunks.store(static_cast<std::uint32_t>(queued), std::memory_order_relaxed);
   }
+  if (camera_stairs.drain(*structures, now) && out != nullptr) {
+    out->publish(*structures, ++published);
+  }
   const core::TimeNs t0 = cpu_clock != nullptr ? cpu_clock->now() : 0;
   auto took = [&] { return cpu_clock != nullptr ? cpu_clock->now() - t0 : 0; };
   switch (stage) {
@@ -134,6 +137,10 @@ void ChunkTask::run(core::TimeNs now) {
       detector->build_histograms(stream->rolling());
       detector->detect();
       structures->update(*detector, now);
+      {
+        const perception::RollingGrid& g = stream->rolling();
+        (void)structures->refute_camera_only(g.box(0, g.nx(), 0, g.ny()), 1.0);
+      }
       if (out != nullptr) out->publish(*structures, ++published);
       labeler->enqueue(*structures, stream->static_grid());
       ++detections;
@@ -242,17 +249,34 @@ bool CameraTask::init(core::Arena& arena, hal::RgbdCamera& device) {
 }
 
 void CameraTask::run(core::TimeNs /*now*/) {
+  // Straight into the stair detector's next free slot when there is one, so handing the
+  // frame over copies nothing; into this task's own buffers when the FIFO is full.
+  StairFrameSlot* slot = stairs != nullptr ? stairs->begin_write() : nullptr;
   hal::RgbdFrame frame;
-  frame.color = {color.data(), color.size()};
-  frame.depth = {depth.data(), depth.size()};
+  frame.color = slot != nullptr ? std::span<std::uint8_t>{slot->color.data(), slot->color.size()}
+                                : std::span<std::uint8_t>{color.data(), color.size()};
+  frame.depth = slot != nullptr ? std::span<std::uint16_t>{slot->depth.data(), slot->depth.size()}
+                                : std::span<std::uint16_t>{depth.data(), depth.size()};
   if (!camera->read_frame(frame).is_ok()) return;
   ++frames;
+  if (stairs != nullptr) {
+    if (slot != nullptr) {
+      slot->stamp = frame.color_stamp;
+      slot->sequence = frame.sequence;
+      // The pose history belongs to this thread: the camera pose travels with the frame.
+      slot->has_pose = history != nullptr && history->size() > 0;
+      if (slot->has_pose) slot->camera = history->at(frame.color_stamp).to_pose3().compose(mount);
+    } else {
+      stairs->drop();
+    }
+  }
   last_stamp = frame.color_stamp;
   last = perception::summarize_depth(frame, camera->intrinsics());
   if (feed != nullptr && history != nullptr && history->size() > 0) {
     const core::Pose3 cam = history->at(frame.depth_stamp).to_pose3().compose(mount);
     feed->push_depth(frame, camera->intrinsics(), cam, depth_stride, max_range);
   }
+  if (slot != nullptr) stairs->commit();  // after this task's last look at it
 }
 
 void HealthTask::run(core::TimeNs now) {

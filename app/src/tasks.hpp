@@ -7,6 +7,7 @@
 
 #include "event_log.hpp"
 #include "planning.hpp"
+#include "stair_task.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/fixed_vector.hpp"
 #include "strider/core/geometry.hpp"
@@ -135,6 +136,7 @@ struct ChunkTask {
   const hal::Clock* cpu_clock = nullptr;  // host time, for the per-chunk work figures
   PerceptionOut* out = nullptr;           // structures and queue length for the planner
   std::uint32_t published = 0;
+  CameraStairMerge camera_stairs;  // flights the RGB-D stair detector found
   enum class Stage : std::uint8_t { kChunking, kDetect, kLabel };
   Stage stage = Stage::kChunking;
   std::uint64_t detections = 0;  // chunks the detector ran on
@@ -218,6 +220,7 @@ struct CameraTask {
   float max_range = 10.0F;
   std::uint64_t frames = 0;
   core::TimeNs last_stamp = -1;
+  StairFrameRing* stairs = nullptr;  // the stair detector's FIFO: frames are read into it
 
   [[nodiscard]] bool init(core::Arena& arena, hal::RgbdCamera& device);
   void run(core::TimeNs now);

@@ -936,13 +936,15 @@ std::size_t StructureMap::update(const StructureDetector& d, core::TimeNs now) {
         ++full_drops_;
         continue;
       }
-      stairs_[n_stairs_++] = Stairs{c.x,      c.y,     c.yaw, c.steps, c.rise, c.run, c.width,
-                                    c.length, c.score, now,   now,     1,      c.open};
+      stairs_[n_stairs_++] =
+          Stairs{c.x,     c.y, c.yaw, c.steps, c.rise, c.run,        c.width, c.length,
+                 c.score, now, now,   1,       c.open, kSeenByLidar, 0};
     } else {
-      // The view that saw more of the flight describes it.
+      // The view that saw more of the flight describes it (a camera-only entry yields to any).
       Stairs& o = stairs_[hit];
-      relabel =
-          c.steps > o.steps || (c.steps == o.steps && c.length * c.width > o.length * o.width);
+      relabel = (o.sensors & kSeenByLidar) == 0 || c.steps > o.steps ||
+                (c.steps == o.steps && c.length * c.width > o.length * o.width);
+      o.sensors |= kSeenByLidar;
       if (relabel) {
         o.x = c.x;
         o.y = c.y;
@@ -960,7 +962,87 @@ std::size_t StructureMap::update(const StructureDetector& d, core::TimeNs now) {
     }
     if (relabel) changed_s_[n_changed_s_++] = static_cast<std::uint32_t>(hit);
   }
+  // A flight the camera found first (with a rough heading) and the lidar has now measured is
+  // one flight: the camera-only entry inside a lidar flight's footprint joins it.
+  for (std::size_t j = 0; j < n_stairs_;) {
+    Stairs& cam = stairs_[j];
+    std::size_t into = n_stairs_;
+    for (std::size_t k = 0; k < n_stairs_ && cam.sensors == kSeenByCamera && into == n_stairs_;
+         ++k) {
+      if ((stairs_[k].sensors & kSeenByLidar) != 0 && in_footprint(stairs_[k], cam.x, cam.y)) {
+        into = k;
+      }
+    }
+    if (into == n_stairs_) {
+      ++j;
+      continue;
+    }
+    stairs_[into].sensors |= kSeenByCamera;
+    stairs_[into].camera_frames += cam.camera_frames;
+    // The last entry moves into j; the changed list follows it.
+    const std::size_t last = --n_stairs_;
+    for (std::size_t c = 0; c < n_changed_s_; ++c) {
+      if (changed_s_[c] == last) changed_s_[c] = static_cast<std::uint32_t>(j);
+    }
+    if (j != last) stairs_[j] = stairs_[last];
+  }
   return n_changed_d_ + n_changed_s_;
+}
+
+std::size_t StructureMap::refute_camera_only(const Box3& searched, double margin) {
+  std::size_t gone = 0;
+  for (std::size_t j = 0; j < n_stairs_;) {
+    const Stairs& s = stairs_[j];
+    const bool inside = s.x >= searched.min[0] + margin && s.x <= searched.max[0] - margin &&
+                        s.y >= searched.min[1] + margin && s.y <= searched.max[1] - margin;
+    if (s.sensors == kSeenByCamera && inside) {
+      stairs_[j] = stairs_[--n_stairs_];
+      ++gone;
+    } else {
+      ++j;
+    }
+  }
+  camera_refuted_ += gone;
+  return gone;
+}
+
+int StructureMap::merge(const Stairs& c, std::uint8_t sensor, core::TimeNs now) {
+  for (std::size_t j = 0; j < n_stairs_; ++j) {
+    Stairs& o = stairs_[j];
+    // A detection centred on a known flight is that flight whatever its heading (an oblique
+    // view's edges give a rough one); otherwise the lidar's rule.
+    const bool same =
+        in_footprint(o, c.x, c.y) ||
+        (in_footprint(c, o.x, o.y) && std::fabs(wrap_pi(o.yaw - c.yaw)) < 30.0 * kPi / 180.0);
+    if (!same) continue;
+    o.sensors |= sensor;
+    o.last_seen = now;
+    if (sensor == kSeenByCamera) ++o.camera_frames;
+    if ((o.sensors & kSeenByLidar) == 0) {
+      const double w = 1.0 / static_cast<double>(std::max<std::uint32_t>(o.camera_frames, 1));
+      o.x += w * (c.x - o.x);
+      o.y += w * (c.y - o.y);
+      o.yaw += w * wrap_pi(c.yaw - o.yaw);
+      o.width += w * (c.width - o.width);
+      o.length += w * (c.length - o.length);
+      o.rise += w * (c.rise - o.rise);
+      o.run += w * (c.run - o.run);
+      o.steps = std::max(o.steps, c.steps);
+      o.score = std::max(o.score, c.score);
+    }
+    return static_cast<int>(j);
+  }
+  if (n_stairs_ == p_.max_stairs) {
+    ++full_drops_;
+    return -1;
+  }
+  Stairs& n = stairs_[n_stairs_++];
+  n = c;
+  n.first_seen = n.last_seen = now;
+  n.sensors = sensor;
+  n.camera_frames = sensor == kSeenByCamera ? 1 : 0;
+  n.chunks = 0;
+  return static_cast<int>(n_stairs_ - 1);
 }
 
 // ---------------------------------------------------------------------------------------------

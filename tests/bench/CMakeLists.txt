@@ -49,3 +49,9 @@ target_link_libraries(strider_bench_sensors PRIVATE strider::hal_linux strider::
   strider::hal_scip strider::hal_lidar strider::hal_mavlink strider::hal_jpeg JPEG::JPEG
   strider::options)
 target_include_directories(strider_bench_sensors PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+
+# RGB-D stair detection: frames/s on one core and the time of each stage (issue 9).
+add_executable(strider_bench_stairs bench_stairs.cpp)
+target_link_libraries(strider_bench_stairs PRIVATE strider::app strider::options)
+target_include_directories(strider_bench_stairs PRIVATE ${PROJECT_SOURCE_DIR}/app/src)
+target_compile_definitions(strider_bench_stairs PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

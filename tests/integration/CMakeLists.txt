@@ -34,4 +34,13 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:strider> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
   set_tests_properties(cli.run_default_mission PROPERTIES LABELS "integration;host-only"
     TIMEOUT 300)
+  # The RGB-D stair classifier on the shipped test set (not under the sanitizers: rendering
+  # 400 frames there takes minutes and checks nothing the unit tests do not).
+  if(NOT STRIDER_SANITIZE)
+    add_test(NAME cli.stairs_shipped_test_set
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stairs_eval.sh $<TARGET_FILE:strider>
+              ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/stairs_test_set)
+    set_tests_properties(cli.stairs_shipped_test_set PROPERTIES LABELS "integration;host-only"
+      TIMEOUT 600)
+  endif()
 endif()

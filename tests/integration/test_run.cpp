@@ -76,7 +76,7 @@ TEST(Run, DefaultMissionReport) {
   EXPECT_EQ(rep["scheduler"]["mode"].as<std::string>(), "lockstep");
   const YAML::Node tasks = rep["scheduler"]["tasks"];
   ASSERT_TRUE(tasks.IsSequence());
-  ASSERT_EQ(tasks.size(), 13U);  // with the planning group's mapping and local_plan
+  ASSERT_EQ(tasks.size(), 14U);  // with the planning group's tasks and stair_vision
   for (const auto& t : tasks) {
     const std::string name = t["name"].as<std::string>();
     EXPECT_GT(t["runs"].as<std::uint64_t>(), 0U) << name;

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <string>
+#include <string_view>
 
 #include "counting_allocator.hpp"
 #include "strider/app/config.hpp"
@@ -139,6 +140,34 @@ TEST(ZeroAllocation, RealtimeRateGroupThreadsAllocateNothing) {
   EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
   EXPECT_GT(runtime.scheduler().task_stats(0).runs, 100U);
+}
+
+// The RGB-D stair detector's whole path inside the counted window: frames through the FIFO,
+// the pipeline and the classifier, stair frames projected and handed over, and the merge into
+// the structure map, with a flight in front of the camera from the start.
+TEST(ZeroAllocation, CameraStairDetectionAllocatesNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml",
+                   std::string(STRIDER_SOURCE_DIR) + "/config/worlds/stairwell.yaml");
+  mission.world.start = core::Pose2{14.0, 2.5, 0.0};  // flight B rises 2.6 m ahead
+  Runtime runtime(std::move(mission));
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
+  RunOptions options;
+  options.duration_s = 4.0;
+  options.seed = 1;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  const RunSummary summary = runtime.run(options, &hooks);
+  EXPECT_GE(summary.ticks, 700U);
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
+  EXPECT_GE(runtime.stairs_found(), 1U) << "the camera's flight was merged";
+  const Scheduler& s = runtime.scheduler();
+  bool ran = false;
+  for (std::size_t t = 0; t < s.task_count(); ++t) {
+    if (std::string_view(s.task(t).name) == "stair_vision") ran = s.task_stats(t).runs > 100;
+  }
+  EXPECT_TRUE(ran);
 }
 
 }  // namespace

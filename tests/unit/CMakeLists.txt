@@ -59,3 +59,15 @@ else()
   strider_test(strider_unit_jpeg SOURCES test_jpeg.cpp LIBS strider::hal_jpeg JPEG::JPEG LABELS unit)
 endif()
 target_include_directories(strider_unit_jpeg PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
+# The RGB-D stair pipeline, its stages checked against OpenCV; the allocation count as above.
+if(NOT STRIDER_SANITIZE)
+  strider_test(strider_unit_stair_vision SOURCES test_stair_vision.cpp
+    ../integration/counting_allocator.cpp LIBS strider::perception ${OpenCV_LIBS} LABELS unit)
+  target_compile_definitions(strider_unit_stair_vision PRIVATE STRIDER_COUNT_ALLOCATIONS=1)
+  target_include_directories(strider_unit_stair_vision PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
+else()
+  strider_test(strider_unit_stair_vision SOURCES test_stair_vision.cpp
+    LIBS strider::perception ${OpenCV_LIBS} LABELS unit)
+endif()
+strider_test(strider_unit_stairs_app SOURCES test_stairs_app.cpp LIBS strider::app LABELS unit)
+target_include_directories(strider_unit_stairs_app PRIVATE ${CMAKE_SOURCE_DIR}/app/src)

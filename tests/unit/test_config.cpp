@@ -174,11 +174,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MissingGroup", "default.yaml",
                 "    slow:       {priority: 40, cpu: -1}     # 10 Hz: health", "",
                 "default.yaml: scheduler.groups.slow: missing key (expected a mapping)"},
-        BadCase{
-            "BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
-            "default.yaml: scheduler.base_tick_us: expected a divisor of every rate-group "
-            "period (fast 5000, control 20000, perception 25000, slow 100000, planning 100000 us), "
-            "got 3000"},
+        BadCase{"BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
+                "default.yaml: scheduler.base_tick_us: expected a divisor of every rate-group "
+                "period (fast 5000, control 20000, perception 25000, slow 100000, planning 100000, "
+                "vision 30000 us), "
+                "got 3000"},
         BadCase{"UnknownBackend", "robot/p3at_sim.yaml",
                 "      backend: sim\n      device: /dev/serial",
                 "      backend: hokuyo\n      device: /dev/serial",
@@ -280,10 +280,16 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_TRUE(m.robot.coronal_lidar.has_value());
   EXPECT_EQ(m.robot.drives.left.size(), 2U);
   EXPECT_EQ(m.robot.drives.right.size(), 2U);
-  ASSERT_EQ(m.params.groups.size(), 5U);
+  ASSERT_EQ(m.params.groups.size(), 6U);
   EXPECT_EQ(m.params.groups[0].name, "fast");
   EXPECT_EQ(m.params.groups[3].name, "slow");
   EXPECT_EQ(m.params.groups[4].name, "planning");
+  EXPECT_EQ(m.params.groups[5].name, "vision");
+  EXPECT_TRUE(m.params.stair_vision.enabled);
+  EXPECT_EQ(m.params.stair_vision.vision.dilate_width, 20U);
+  EXPECT_EQ(m.params.stair_vision.vision.dilate_height, 10U);
+  EXPECT_EQ(m.params.stair_vision.vision.canny_low, 25U);
+  EXPECT_EQ(m.params.stair_vision.vision.canny_high, 40U);
   // Goal navigation with the documented defaults.
   EXPECT_EQ(m.navigate, MissionConfig::Navigate::kGoals);
   EXPECT_EQ(m.params.navigation.dwa.mode, nav::StepMode::kContinuous);

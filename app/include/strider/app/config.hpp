@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "strider/core/geometry.hpp"
+#include "strider/hal/rgbd_camera.hpp"
 #include "strider/hal/sim/world_spec.hpp"
 #include "strider/nav/command_limiter.hpp"
 #include "strider/nav/costmap.hpp"
@@ -18,6 +19,8 @@
 #include "strider/nav/navigator.hpp"
 #include "strider/perception/occupancy_map.hpp"
 #include "strider/perception/params.hpp"
+#include "strider/perception/stair_classifier.hpp"
+#include "strider/perception/stair_vision.hpp"
 #include "strider/perception/structures.hpp"
 
 namespace strider::app {
@@ -84,6 +87,17 @@ struct RgbdConfig {
   double fx = 615.0, fy = 615.0, cx = 320.0, cy = 240.0;
   double range_max = 10.0;
   MountConfig mount{};
+  // The image geometry the HAL's cameras take.
+  [[nodiscard]] hal::CameraIntrinsics intrinsics() const {
+    hal::CameraIntrinsics k;
+    k.width = width;
+    k.height = height;
+    k.fx = static_cast<float>(fx);
+    k.fy = static_cast<float>(fy);
+    k.cx = static_cast<float>(cx);
+    k.cy = static_cast<float>(cy);
+    return k;
+  }
 };
 
 struct ImuConfig {
@@ -200,6 +214,18 @@ struct NavigationConfig {
   double backpressure_speed = 0.5;        // share of the top speed while perception trails
 };
 
+// The RGB-D stair detector (docs/perception.md, "RGB-D stairs").
+struct StairVisionConfig {
+  bool enabled = true;
+  std::string model;  // the classifier file, resolved against the params file's directory
+  perception::StairVisionParams vision{};
+  std::uint32_t ring_frames = 4;  // camera -> detector FIFO; older frames are dropped, counted
+  bool rule_set = false;          // the params file overrides the model's decision rule
+  perception::StairRule rule = perception::StairRule::kBoth;
+  double margin = 0.0;
+  std::uint32_t confirm_frames = 3;  // camera-only flights count from this many detections
+};
+
 struct ParamsConfig {
   std::string file;
   std::int64_t base_tick_us = 5000;
@@ -208,6 +234,7 @@ struct ParamsConfig {
   std::vector<GroupConfig> groups;
   perception::StreamingParams streaming{};
   perception::StructureParams structures{};
+  StairVisionConfig stair_vision{};
   NavigationConfig navigation{};
   double progress_period_s = 10.0;
 };

@@ -19,6 +19,8 @@ struct Detection {
   double x = 0, y = 0, yaw = 0;
   double size = 0;  // door width (m) or stair step count
   double score = 0;
+  std::uint8_t sensors = 0;  // stairs: perception::kSeenByLidar | kSeenByCamera
+  std::uint32_t camera_frames = 0;
 };
 
 struct ClassScore {

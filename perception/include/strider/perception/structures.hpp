@@ -210,8 +210,17 @@ struct Stairs {
   double rise = 0, run = 0, width = 0, length = 0, score = 0;
   core::TimeNs first_seen = 0, last_seen = 0;
   std::uint32_t chunks = 0;
-  bool open_only = false;  // every view of it ended at a chunk's edge
+  bool open_only = false;           // every view of it ended at a chunk's edge
+  std::uint8_t sensors = 0;         // kSeenByLidar | kSeenByCamera
+  std::uint32_t camera_frames = 0;  // camera detections merged into it
 };
+inline constexpr std::uint8_t kSeenByLidar = 1;
+inline constexpr std::uint8_t kSeenByCamera = 2;
+// A flight counts (for the planner and the report) once the lidar saw it or the camera found
+// it in min_camera_frames frames: one frame's false positive does not block a corridor.
+[[nodiscard]] inline bool confirmed(const Stairs& s, std::uint32_t min_camera_frames) {
+  return (s.sensors & kSeenByLidar) != 0 || s.camera_frames >= min_camera_frames;
+}
 
 // The world-frame list: a structure found by several chunks is one entry, refined each time.
 class StructureMap {
@@ -220,6 +229,19 @@ class StructureMap {
   // Merges a chunk's candidates; returns how many entries were added or refined. Their
   // indices are in changed_doors() / changed_stairs() until the next call.
   std::size_t update(const StructureDetector& d, core::TimeNs now);
+  // Merges a flight another sensor found (world frame, `sensor` one of kSeenBy*): the same
+  // flight (its centre inside a known footprint grown by half a metre, or the known centre
+  // inside its footprint with headings within 30°) gains the sensor's tag; otherwise it is a
+  // new entry. A flight the lidar has not seen
+  // takes the running mean of the camera's estimates; the lidar's own geometry always wins.
+  // Returns the entry's index, or -1 when the list is full (counted in full_drops()).
+  int merge(const Stairs& c, std::uint8_t sensor, core::TimeNs now);
+  // After update(): drops the flights only the camera saw whose centre lies inside the chunk
+  // the lidar just searched (shrunk by `margin`) and that the lidar did not find there. The
+  // lidar's geometry outranks a camera detection where both looked; elsewhere (beyond the
+  // path, ahead of the robot) the camera's flights stand. Returns how many went.
+  std::size_t refute_camera_only(const Box3& searched, double margin);
+  [[nodiscard]] std::uint64_t camera_refuted() const { return camera_refuted_; }
 
   [[nodiscard]] const Door* doors() const { return doors_; }
   [[nodiscard]] std::size_t door_count() const { return n_doors_; }
@@ -242,6 +264,7 @@ class StructureMap {
   std::size_t n_changed_d_ = 0, n_changed_s_ = 0;
   std::uint64_t full_drops_ = 0;
   std::uint64_t refuted_ = 0;  // flights dropped by a later, complete view
+  std::uint64_t camera_refuted_ = 0;
 };
 
 // The region whose points take a structure's label: a door's opening (the gap through the
