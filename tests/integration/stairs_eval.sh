@@ -26,6 +26,6 @@ check() {
     }
     END { if (!found) { print "stairs_eval: no " view " line"; exit 1 } }'
 }
-check human 0.99 0.90
-check robot 0.94 0.94
+check human 0.99 0.93
+check robot 0.93 0.95
 rm -rf "$work"
