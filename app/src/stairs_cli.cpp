@@ -70,6 +70,7 @@ bool vision_params(const std::string& params_file, StairVisionConfig& out, std::
 }
 
 // Runs the pipeline over a dataset, frame by frame; fn(label, vision) after each frame.
+// seconds: the pipeline's and fn's time, image loading left out.
 template <class Fn>
 bool run_dataset(const StairDataset& d, const perception::StairVisionParams& p, std::FILE* err,
                  const char* cmd, double* seconds, Fn&& fn) {
@@ -94,9 +95,8 @@ bool run_dataset(const StairDataset& d, const perception::StairVisionParams& p, 
     frame.depth = depth;
     const auto t0 = std::chrono::steady_clock::now();
     vision.process(frame, {l.pitch_deg * kDeg, l.roll_deg * kDeg, l.height_m});
-    const double classify = fn(l, vision);
-    total +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - classify;
+    fn(l, vision);  // the classifier's time counts: it runs on the robot too
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   if (seconds != nullptr) *seconds = total;
   return true;
@@ -260,7 +260,6 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
                         x.insert(x.end(), f.v, f.v + dim);
                         y.push_back(label);
                       }
-                      return 0.0;
                     });
     if (!ok) return 1;
   }
@@ -347,7 +346,6 @@ int cmd_eval_stairs(int argc, const char* const* argv, std::FILE* out, std::FILE
                     }
                     all.add(l.stair, stair);
                     per_view[static_cast<int>(l.view)].add(l.stair, stair);
-                    return 0.0;  // the classifier's time counts: it runs on the robot too
                   });
   if (errors != nullptr) std::fclose(errors);
   if (!ok) return 1;

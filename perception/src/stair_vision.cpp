@@ -106,29 +106,21 @@ bool StairVision::init(core::Arena& arena, const hal::CameraIntrinsics& k,
 
 void StairVision::process(const hal::RgbdFrame& frame, const CameraTilt& tilt,
                           StairVisionTimes* times) {
-  if (times == nullptr) {
-    to_gray(frame.color.data());
-    dilate();
-    canny();
-    hough();
-    group(frame.depth.data(), tilt);
-    return;
-  }
-  auto t = std::chrono::steady_clock::now();
-  to_gray(frame.color.data());
-  times->gray_ms = ms_since(t);
-  t = std::chrono::steady_clock::now();
-  dilate();
-  times->dilate_ms = ms_since(t);
-  t = std::chrono::steady_clock::now();
-  canny();
-  times->canny_ms = ms_since(t);
-  t = std::chrono::steady_clock::now();
-  hough();
-  times->hough_ms = ms_since(t);
-  t = std::chrono::steady_clock::now();
-  group(frame.depth.data(), tilt);
-  times->group_ms = ms_since(t);
+  // Each stage, timed only when the caller asks (the benchmark's breakdown).
+  auto stage = [times](double StairVisionTimes::*slot, auto&& run) {
+    if (times == nullptr) {
+      run();
+      return;
+    }
+    const auto t = std::chrono::steady_clock::now();
+    run();
+    times->*slot = ms_since(t);
+  };
+  stage(&StairVisionTimes::gray_ms, [&] { to_gray(frame.color.data()); });
+  stage(&StairVisionTimes::dilate_ms, [&] { dilate(); });
+  stage(&StairVisionTimes::canny_ms, [&] { canny(); });
+  stage(&StairVisionTimes::hough_ms, [&] { hough(); });
+  stage(&StairVisionTimes::group_ms, [&] { group(frame.depth.data(), tilt); });
 }
 
 void StairVision::to_gray(const std::uint8_t* bgr) {
