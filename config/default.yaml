@@ -84,7 +84,15 @@ perception:
     group_slope_deg: 1.5        # parallel lines of a group differ by less
     group_window_px: 85         # consecutive lines of a group are at most this far apart
     min_group_lines: 2
+    edge_depth_px: 5            # an edge's depth: the nearest surface this many rows about it (0: its pixel)
+    group_depth_gap: 1.0        # m: consecutive lines of a group differ in depth by at most this (0: off)
     max_range: 10.0             # m: depth scale; groups with a depth beyond are rejected
+    depth_edges:                # Strider's addition: occlusion steps in depth as edges too
+      enabled: true             # (false: the thesis' image edges only)
+      smooth_px: 9              # odd: columns each row's depth is averaged over
+      jump: 0.04                # m: a step larger than jump + jump_per_m2 * depth^2 ...
+      jump_per_m2: 0.008        # ... and 3 times the slope just above and below it
+      merge_px: 10              # a depth line this close to a parallel image line is that line
     ring_frames: 4              # camera -> detector FIFO; frames beyond it are dropped, counted
     confirm_frames: 3           # a flight only the camera saw counts after this many detections
 navigation:                     # mapping, costmaps, planners, recovery (docs/navigation.md)

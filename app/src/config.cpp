@@ -689,7 +689,19 @@ void read_stair_vision(Reader& r, const std::string& file, StairVisionConfig& c)
   v.group_slope_deg = r.number("group_slope_deg", 0.0, 45.0);
   v.group_window_px = r.number("group_window_px", 1.0, 2000.0);
   v.min_group_lines = static_cast<std::uint32_t>(r.integer("min_group_lines", 2, 64));
+  v.edge_depth_px = static_cast<std::uint32_t>(r.integer("edge_depth_px", 0, 32));
+  v.group_depth_gap_m = r.number("group_depth_gap", 0.0, 100.0);
   v.max_range_m = static_cast<float>(r.number("max_range", 0.5, 50.0));
+  {
+    Reader d = r.child("depth_edges");
+    v.depth_edges = d.boolean("enabled");
+    v.depth_smooth_px = static_cast<std::uint32_t>(d.integer("smooth_px", 1, 63));
+    if (v.depth_smooth_px % 2 == 0) d.fail("smooth_px", "expected an odd number of columns");
+    v.depth_jump_m = d.number("jump", 0.0, 10.0);
+    v.depth_jump_per_m2 = d.number("jump_per_m2", 0.0, 1.0);
+    v.depth_merge_px = d.number("merge_px", 0.0, 100.0);
+    d.finish();
+  }
   c.ring_frames = static_cast<std::uint32_t>(r.integer("ring_frames", 1, 64));
   c.rule_set = r.has("rule");
   if (c.rule_set) {

@@ -25,6 +25,9 @@ pipeline:
    group_slope_deg: 1.5000000000000000e+00
    group_window_px: 85.
    min_group_lines: 2
+   edge_depth_px: 0
+   group_depth_gap_m: 0.
+   depth_edges: 0
 training_vectors: 2363
 training_stairs: 1593
 positive:

@@ -186,6 +186,16 @@ bool StairClassifier::load(core::Arena& arena, const std::string& path, std::str
   pp.group_window_px = static_cast<double>(pl["group_window_px"]);
   pp.min_group_lines = static_cast<std::uint32_t>(static_cast<int>(pl["min_group_lines"]));
   pp.max_range_m = max_range_;
+  // Absent in models from before depth edges: those were trained without them.
+  pp.edge_depth_px = static_cast<std::uint32_t>(static_cast<int>(pl["edge_depth_px"]));
+  pp.group_depth_gap_m = static_cast<double>(pl["group_depth_gap_m"]);
+  pp.depth_edges = static_cast<int>(pl["depth_edges"]) != 0;
+  if (pp.depth_edges) {
+    pp.depth_smooth_px = static_cast<std::uint32_t>(static_cast<int>(pl["depth_smooth_px"]));
+    pp.depth_jump_m = static_cast<double>(pl["depth_jump_m"]);
+    pp.depth_jump_per_m2 = static_cast<double>(pl["depth_jump_per_m2"]);
+    pp.depth_merge_px = static_cast<double>(pl["depth_merge_px"]);
+  }
   features_ =
       variant_ == StairVariant::kThesis ? StairFeatures::kThesisDepth : StairFeatures::kGeometric;
   pp.features = features_;
@@ -261,6 +271,15 @@ const char* pipeline_difference(const StairVisionParams& a, const StairVisionPar
   if (differs(a.group_window_px, b.group_window_px)) return "group_window_px";
   if (differs(a.min_group_lines, b.min_group_lines)) return "min_group_lines";
   if (differs(a.max_range_m, b.max_range_m)) return "max_range";
+  if (differs(a.edge_depth_px, b.edge_depth_px)) return "edge_depth_px";
+  if (differs(a.group_depth_gap_m, b.group_depth_gap_m)) return "group_depth_gap";
+  if (differs(a.depth_edges ? 1 : 0, b.depth_edges ? 1 : 0)) return "depth_edges.enabled";
+  if (a.depth_edges) {
+    if (differs(a.depth_smooth_px, b.depth_smooth_px)) return "depth_edges.smooth_px";
+    if (differs(a.depth_jump_m, b.depth_jump_m)) return "depth_edges.jump";
+    if (differs(a.depth_jump_per_m2, b.depth_jump_per_m2)) return "depth_edges.jump_per_m2";
+    if (differs(a.depth_merge_px, b.depth_merge_px)) return "depth_edges.merge_px";
+  }
   return nullptr;
 }
 
@@ -309,6 +328,14 @@ bool train_stair_classifier(const float* x, const int* labels, std::size_t n, st
   fs << "max_line_angle_deg" << pp.max_line_angle_deg << "duplicate_px" << pp.duplicate_px;
   fs << "group_slope_deg" << pp.group_slope_deg << "group_window_px" << pp.group_window_px;
   fs << "min_group_lines" << static_cast<int>(pp.min_group_lines);
+  fs << "edge_depth_px" << static_cast<int>(pp.edge_depth_px);
+  fs << "group_depth_gap_m" << pp.group_depth_gap_m;
+  fs << "depth_edges" << static_cast<int>(pp.depth_edges);
+  if (pp.depth_edges) {
+    fs << "depth_smooth_px" << static_cast<int>(pp.depth_smooth_px);
+    fs << "depth_jump_m" << pp.depth_jump_m << "depth_jump_per_m2" << pp.depth_jump_per_m2;
+    fs << "depth_merge_px" << pp.depth_merge_px;
+  }
   fs << "}";
   fs << "training_vectors" << static_cast<int>(n) << "training_stairs" << static_cast<int>(pos);
 

@@ -34,7 +34,8 @@ bool StairVision::init(core::Arena& arena, const hal::CameraIntrinsics& k,
   h_ = k.height;
   if (w_ < 8 || h_ < 8 || p.dilate_width == 0 || p.dilate_height == 0 || p.dilate_width > 63 ||
       p.dilate_height > 63 || p.hough_rho <= 0.0 || p.hough_theta_deg <= 0.0 || p.max_lines == 0 ||
-      p.min_group_lines == 0) {
+      p.min_group_lines == 0 ||
+      (p.depth_edges && (p.depth_smooth_px % 2 == 0 || p.depth_smooth_px > 63))) {
     return false;
   }
   const std::size_t px = static_cast<std::size_t>(w_) * h_;
@@ -95,7 +96,14 @@ bool StairVision::init(core::Arena& arena, const hal::CameraIntrinsics& k,
     trig_[2 * n] = static_cast<float>(std::cos(n * theta) / p.hough_rho);
     trig_[2 * n + 1] = static_cast<float>(std::sin(n * theta) / p.hough_rho);
   }
-  const std::size_t ml = p.max_lines;
+  if (p.depth_edges && (!take(arena, depth_smooth_, px, bytes_, true) ||
+                        !take(arena, depth_step_, px, bytes_, true) ||
+                        !take(arena, depth_edges_, px, bytes_, true) ||
+                        !take(arena, depth_hough_, p.max_lines, bytes_, false))) {
+    return false;
+  }
+  // The image's lines, then the depth's that no image line covers.
+  const std::size_t ml = static_cast<std::size_t>(p.max_lines) * (p.depth_edges ? 2 : 1);
   const std::size_t mg = ml / p.min_group_lines + 1;
   return take(arena, hough_, ml, bytes_, false) && take(arena, kept_, ml, bytes_, false) &&
          take(arena, grouped_, ml, bytes_, false) && take(arena, order_, ml, bytes_, false) &&
@@ -119,6 +127,9 @@ void StairVision::process(const hal::RgbdFrame& frame, const CameraTilt& tilt,
   stage(&StairVisionTimes::gray_ms, [&] { to_gray(frame.color.data()); });
   stage(&StairVisionTimes::dilate_ms, [&] { dilate(); });
   stage(&StairVisionTimes::canny_ms, [&] { canny(); });
+  if (p_.depth_edges) {
+    stage(&StairVisionTimes::depth_edges_ms, [&] { find_depth_edges(frame.depth.data()); });
+  }
   stage(&StairVisionTimes::hough_ms, [&] { hough(); });
   stage(&StairVisionTimes::group_ms, [&] { group(frame.depth.data(), tilt); });
 }
@@ -278,16 +289,89 @@ void StairVision::canny() {
   for (std::size_t i = 0; i < px; ++i) map[i] = map[i] == 2 ? 255 : 0;
 }
 
+void StairVision::find_depth_edges(const std::uint16_t* depth) {
+  // Each row's depth is averaged over a window of columns (valid pixels only; a window with
+  // fewer than half valid has none), which cuts the noise along the mostly horizontal edges
+  // looked for without blurring them. d(y) = s(y+1) - s(y-1) is the step across row y; an
+  // occlusion is a step far larger than the surface's own slope just above and below it
+  // (d(y-2), d(y+2)), where a floor seen at a grazing angle changes as fast everywhere. The
+  // edge is the row of the largest step.
+  const std::size_t w = w_, h = h_;
+  const auto r = static_cast<std::size_t>(p_.depth_smooth_px / 2);
+  const std::size_t win = 2 * r + 1;
+  // 1 / count in 16.16 fixed point: a multiply per pixel instead of a division.
+  std::uint64_t inv[64] = {};
+  for (std::size_t c = 1; c <= win; ++c) inv[c] = ((std::uint64_t{1} << 16) + c / 2) / c;
+  for (std::size_t y = 0; y < h; ++y) {
+    const std::uint16_t* __restrict in = depth + y * w;
+    std::uint16_t* __restrict out = depth_smooth_.data() + y * w;
+    std::uint64_t sum = 0;
+    std::size_t count = 0;
+    for (std::size_t x = 0; x < std::min(r, w); ++x) {
+      sum += in[x];
+      count += in[x] != 0 ? 1 : 0;
+    }
+    for (std::size_t x = 0; x < w; ++x) {
+      if (x + r < w) {
+        sum += in[x + r];
+        count += in[x + r] != 0 ? 1 : 0;
+      }
+      if (x >= r + 1) {
+        sum -= in[x - r - 1];
+        count -= in[x - r - 1] != 0 ? 1 : 0;
+      }
+      out[x] = 2 * count > win ? static_cast<std::uint16_t>(std::min<std::uint64_t>(
+                                     (sum * inv[count] + (1U << 15)) >> 16, 65535))
+                               : 0;
+    }
+  }
+  // d(y) once per pixel, then the test per pixel: most fail the first comparison.
+  std::int16_t* st = depth_step_.data();
+  const std::uint16_t* sm = depth_smooth_.data();
+  std::memset(st, 0, depth_step_.size() * sizeof(std::int16_t));
+  for (std::size_t y = 1; y + 1 < h; ++y) {
+    const std::uint16_t* __restrict above = sm + (y - 1) * w;
+    const std::uint16_t* __restrict below = sm + (y + 1) * w;
+    std::int16_t* __restrict out = st + y * w;
+    for (std::size_t x = 0; x < w; ++x) {
+      const int d = above[x] != 0 && below[x] != 0 ? below[x] - above[x] : 0;
+      out[x] = static_cast<std::int16_t>(std::clamp(d, -32767, 32767));
+    }
+  }
+  const auto scale = static_cast<float>(k_.depth_scale);
+  const auto base = static_cast<float>(p_.depth_jump_m) / scale;
+  const float per = static_cast<float>(p_.depth_jump_per_m2) * scale;
+  std::uint8_t* e = depth_edges_.data();
+  std::memset(e, 0, depth_edges_.size());
+  for (std::size_t y = 3; y + 3 < h; ++y) {
+    const std::int16_t* row = st + y * w;
+    const std::int16_t *up1 = row - w, *up2 = row - 2 * w, *dn1 = row + w, *dn2 = row + 2 * w;
+    for (std::size_t x = 0; x < w; ++x) {
+      const int d = std::abs(row[x]);
+      if (static_cast<float>(d) <= base) continue;
+      // The row of the largest step: none as large just above, none larger just below.
+      if (d <= std::abs(up1[x]) || d < std::abs(dn1[x])) continue;
+      const auto z = static_cast<float>(std::min(sm[(y - 1) * w + x], sm[(y + 1) * w + x]));
+      if (static_cast<float>(d) <= base + per * z * z) continue;
+      if (d > 3 * std::max(std::abs(up2[x]), std::abs(dn2[x]))) e[y * w + x] = 255;
+    }
+  }
+}
+
 void StairVision::hough() {
+  hough_on(edges_.data(), hough_);
+  if (p_.depth_edges) hough_on(depth_edges_.data(), depth_hough_);
+}
+
+void StairVision::hough_on(const std::uint8_t* e, core::FixedVector<ImageLine>& out) {
   // The progressive probabilistic Hough transform (Matas, Galambos, Kittler): edge points in
   // random order vote; when a cell reaches the threshold, the segment through the point is
   // followed along the line with at most max_line_gap missing pixels, its points leave the
   // image and (when it is long enough) take back their votes, and the segment is output.
   const int w = static_cast<int>(w_), h = static_cast<int>(h_);
-  hough_.clear();
+  out.clear();
   points_.clear();
   std::memset(accum_.data(), 0, accum_.size() * sizeof(std::int32_t));
-  const std::uint8_t* e = edges_.data();
   std::uint8_t* mask = mask_.data();
   const std::size_t px = static_cast<std::size_t>(w_) * h_;
   for (std::size_t i = 0; i < px; ++i) {
@@ -398,7 +482,7 @@ void StairVision::hough() {
     l.y0 = static_cast<float>(end_y[0]);
     l.x1 = static_cast<float>(end_x[1]);
     l.y1 = static_cast<float>(end_y[1]);
-    if (!hough_.push_back(l)) break;  // capacity: max_lines
+    if (!out.push_back(l) || out.size() >= p_.max_lines) break;
   }
 }
 
@@ -422,20 +506,58 @@ float StairVision::depth_at(const std::uint16_t* depth, float x, float y) const 
   return static_cast<float>(best) * k_.depth_scale;
 }
 
+float StairVision::edge_depth_at(const std::uint16_t* depth, float x, float y) const {
+  if (p_.edge_depth_px == 0) return depth_at(depth, x, y);
+  const long cx = std::lround(x), cy = std::lround(y);
+  const long r = p_.edge_depth_px;
+  const auto w = static_cast<long>(w_), h = static_cast<long>(h_);
+  std::uint16_t best = 0;
+  for (long py = std::max(cy - r, 0L); py <= std::min(cy + r, h - 1); ++py) {
+    for (long px = std::max(cx - 1, 0L); px <= std::min(cx + 1, w - 1); ++px) {
+      const std::uint16_t d = depth[py * w + px];
+      if (d != 0 && (best == 0 || d < best)) best = d;
+    }
+  }
+  return static_cast<float>(best) * k_.depth_scale;
+}
+
 void StairVision::group(const std::uint16_t* depth, const CameraTilt& tilt) {
   // Complete the Hough segments: orientation, midpoint, length.
-  for (std::size_t i = 0; i < hough_.size(); ++i) {
-    ImageLine& l = hough_[i];
-    if (l.x1 < l.x0) {
-      std::swap(l.x0, l.x1);
-      std::swap(l.y0, l.y1);
+  auto complete = [](core::FixedVector<ImageLine>& lines) {
+    for (ImageLine& l : lines) {
+      if (l.x1 < l.x0) {
+        std::swap(l.x0, l.x1);
+        std::swap(l.y0, l.y1);
+      }
+      const float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
+      l.mx = 0.5F * (l.x0 + l.x1);
+      l.my = 0.5F * (l.y0 + l.y1);
+      l.length = std::sqrt(dx * dx + dy * dy);
+      l.angle_deg = static_cast<float>(std::atan2(dy, dx) * 180.0 / kPi);
+      if (l.angle_deg <= -90.0F) l.angle_deg += 180.0F;
     }
-    const float dx = l.x1 - l.x0, dy = l.y1 - l.y0;
-    l.mx = 0.5F * (l.x0 + l.x1);
-    l.my = 0.5F * (l.y0 + l.y1);
-    l.length = std::sqrt(dx * dx + dy * dy);
-    l.angle_deg = static_cast<float>(std::atan2(dy, dx) * 180.0 / kPi);
-    if (l.angle_deg <= -90.0F) l.angle_deg += 180.0F;
+  };
+  complete(hough_);
+  if (p_.depth_edges) {
+    // A depth line joins unless an image line runs alongside it: parallel within an angle
+    // bin, overlapping it horizontally, its midpoint within depth_merge_px of the image line
+    // (the dilation moves image edges a few pixels off the true boundary, so one nosing
+    // would otherwise count as two stair edges).
+    complete(depth_hough_);
+    const std::size_t image_lines = hough_.size();
+    const auto tol = static_cast<float>(p_.hough_theta_deg);
+    const auto merge = static_cast<float>(p_.depth_merge_px);
+    for (const ImageLine& d : depth_hough_) {
+      bool covered = false;
+      for (std::size_t i = 0; i < image_lines && !covered; ++i) {
+        const ImageLine& l = hough_[i];
+        if (std::fabs(l.angle_deg - d.angle_deg) >= tol || l.x1 < d.x0 || l.x0 > d.x1) continue;
+        const float dist =
+            std::fabs((d.mx - l.x0) * (l.y1 - l.y0) - (d.my - l.y0) * (l.x1 - l.x0)) / l.length;
+        covered = dist <= merge;
+      }
+      if (!covered && !hough_.push_back(d)) break;
+    }
   }
   group_lines_from(hough_.data(), hough_.size(), depth, tilt);
 }
@@ -473,7 +595,11 @@ void StairVision::group_lines_from(const ImageLine* lines, std::size_t n,
   grouped_.clear();
   groups_.clear();
   const std::size_t m = kept_.size();
-  for (std::size_t i = 0; i < m; ++i) used_[i] = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    used_[i] = 0;
+    kept_[i].depth_m = depth != nullptr ? edge_depth_at(depth, kept_[i].mx, kept_[i].my) : 0.0F;
+  }
+  const auto depth_gap = static_cast<float>(p_.group_depth_gap_m);
   const auto slope_tol = static_cast<float>(p_.group_slope_deg);
   const auto window = static_cast<float>(p_.group_window_px);
   const double cp = std::cos(tilt.pitch), sp = std::sin(tilt.pitch);
@@ -492,6 +618,10 @@ void StairVision::group_lines_from(const ImageLine* lines, std::size_t n,
       const ImageLine& b = kept_[j];
       if (b.x1 < a.x0 || b.x0 > a.x1) continue;  // not stacked
       if (b.my - a.my < 1.0F) continue;          // same row: not stacked either
+      if (depth_gap > 0.0F && a.depth_m > 0.0F && b.depth_m > 0.0F &&
+          std::fabs(b.depth_m - a.depth_m) > depth_gap) {
+        continue;
+      }
       members[count++] = static_cast<std::uint32_t>(j);
       last = j;
     }
@@ -502,7 +632,6 @@ void StairVision::group_lines_from(const ImageLine* lines, std::size_t n,
     // Bottom (nearest) edge first.
     for (std::uint32_t q = count; q-- > 0;) {
       ImageLine l = kept_[members[q]];
-      l.depth_m = depth != nullptr ? depth_at(depth, l.mx, l.my) : 0.0F;
       if (!(l.depth_m > 0.0F && l.depth_m <= p_.max_range_m)) g.depth_ok = false;
       // Camera body frame (x forward, y left, z up) from the optical ray, then level it.
       const double z = l.depth_m;
@@ -635,7 +764,7 @@ bool project_stairs(const StairVision& v, const LineGroup& g, const std::uint16_
   if (g.count < 2) return false;
   const hal::CameraIntrinsics& k = v.intrinsics();
   auto point = [&](float u, float y, core::Vec3& p) {
-    const float z = v.depth_at(depth, u, y);
+    const float z = v.edge_depth_at(depth, u, y);
     if (z <= 0.0F) return false;
     p = world_from_cam.apply({z, -(u - k.cx) / k.fx * z, -(y - k.cy) / k.fy * z});
     return true;

@@ -3,7 +3,8 @@
 // pipeline and the shipped classifier. Prints the median time of every stage and the frame
 // rate:
 //   stairs-vision-bench frames=N fps=F total_ms=T gray_ms=.. dilate_ms=.. canny_ms=..
-//   hough_ms=.. group_ms=.. classify_ms=..
+//   depth_edges_ms=.. hough_ms=.. group_ms=.. classify_ms=..
+// (depth_edges_ms is 0 with a model trained without depth edges)
 // Usage: strider_bench_stairs [--frames N] [--repeat R] [--model MODEL.yml]
 #include <sched.h>
 
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::vector<double> gray, dil, canny, hough, group, classify, total;
+  std::vector<double> gray, dil, canny, depth_edges, hough, group, classify, total;
   std::size_t positives = 0;
   for (int r = 0; r < repeat; ++r) {
     for (std::size_t i = 0; i < d.labels.size(); ++i) {
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
       gray.push_back(t.gray_ms);
       dil.push_back(t.dilate_ms);
       canny.push_back(t.canny_ms);
+      depth_edges.push_back(t.depth_edges_ms);
       hough.push_back(t.hough_ms);
       group.push_back(t.group_ms);
       classify.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
@@ -121,11 +123,11 @@ int main(int argc, char** argv) {
   for (const double v : total) sum += v;
   std::printf(
       "stairs-vision-bench frames=%zu fps=%.1f total_ms=%.3f gray_ms=%.3f dilate_ms=%.3f "
-      "canny_ms=%.3f hough_ms=%.3f group_ms=%.3f classify_ms=%.3f width=%u height=%u "
-      "stair_calls=%zu\n",
+      "canny_ms=%.3f depth_edges_ms=%.3f hough_ms=%.3f group_ms=%.3f classify_ms=%.3f "
+      "width=%u height=%u stair_calls=%zu\n",
       total.size(), 1000.0 * static_cast<double>(total.size()) / sum, median(total), median(gray),
-      median(dil), median(canny), median(hough), median(group), median(classify), k.width, k.height,
-      positives);
+      median(dil), median(canny), median(depth_edges), median(hough), median(group),
+      median(classify), k.width, k.height, positives);
   std::filesystem::remove_all(dir);
   return 0;
 }

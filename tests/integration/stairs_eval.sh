@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # The shipped RGB-D stair test set (seed 2, 400 frames from the worlds no model was trained
-# on) scored with the shipped geometric model; fails when a viewpoint falls below the floor
-# measured when the model was trained (docs/perception.md, "RGB-D stairs"): a regression
-# guard, not the issue's targets, which the model does not reach yet.
+# on) scored with the shipped geometric model; fails when a viewpoint falls below the
+# targets (sensitivity 0.98, specificity 0.93; docs/perception.md, "RGB-D stairs").
 #   stairs_eval.sh STRIDER SOURCE_DIR WORK_DIR
 set -euo pipefail
 strider=$1 src=$2 work=$3
@@ -26,6 +25,6 @@ check() {
     }
     END { if (!found) { print "stairs_eval: no " view " line"; exit 1 } }'
 }
-check human 0.99 0.93
-check robot 0.93 0.95
+check human 0.98 0.93
+check robot 0.98 0.93
 rm -rf "$work"

@@ -215,6 +215,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "      range_max: 0.1",
                 "p3at_sim.yaml: robot.sensors.spinning_lidar.range_max: expected a number in [1, "
                 "300], got 0.1"},
+        BadCase{"DepthSmoothEven", "default.yaml", "smooth_px: 9 ", "smooth_px: 8 ",
+                "default.yaml: perception.stair_vision.depth_edges.smooth_px: expected an odd "
+                "number of columns"},
         BadCase{"DegenerateWall", "worlds/office.yaml", "{a: [0, -1.5], b: [13.5, -1.5]",
                 "{a: [0, -1.5], b: [0, -1.5]",
                 "office.yaml: walls[0].b: expected a point distinct from a"},
@@ -290,6 +293,8 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_EQ(m.params.stair_vision.vision.dilate_height, 10U);
   EXPECT_EQ(m.params.stair_vision.vision.canny_low, 25U);
   EXPECT_EQ(m.params.stair_vision.vision.canny_high, 40U);
+  EXPECT_TRUE(m.params.stair_vision.vision.depth_edges);
+  EXPECT_EQ(m.params.stair_vision.vision.edge_depth_px, 5U);
   // Goal navigation with the documented defaults.
   EXPECT_EQ(m.navigate, MissionConfig::Navigate::kGoals);
   EXPECT_EQ(m.params.navigation.dwa.mode, nav::StepMode::kContinuous);

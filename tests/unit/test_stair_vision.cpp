@@ -233,6 +233,131 @@ TEST(StairVision, DepthVectorAtKnownMidpoints) {
   EXPECT_EQ(p.vision.depth_rejected(), 1U);
 }
 
+// A flight seen from below: each nosing hides the tread behind it, so the depth steps back by
+// a run at every edge while the risers, all one colour, give the image nothing.
+void staircase_depth(std::vector<std::uint16_t>& depth, std::uint64_t seed) {
+  core::Rng rng(seed);
+  for (std::size_t y = 0; y < 480; ++y) {
+    for (std::size_t x = 0; x < 640; ++x) {
+      double z = 0.0;
+      if (x < 320) {
+        z = y < 100 ? 3.0 : y < 170 ? 2.7 : y < 240 ? 2.4 : 2.1;  // occlusion steps of 0.3 m
+      } else {
+        z = 2.0 + 0.06 * static_cast<double>(480 - y);  // a floor at a grazing angle
+      }
+      z += 0.003 * z * z * rng.normal();  // the noisiest sensor the datasets draw
+      depth[y * 640 + x] = rng.uniform() < 0.05 ? 0 : static_cast<std::uint16_t>(z * 1000.0);
+    }
+  }
+}
+
+TEST(StairVision, DepthEdgesMarkOcclusionStepsNotSlopes) {
+  StairVisionParams params;
+  params.depth_edges = true;
+  Pipeline p(params);
+  staircase_depth(p.depth, 5);
+  p.vision.find_depth_edges(p.depth.data());
+  const std::uint8_t* e = p.vision.depth_edges();
+  std::size_t at_steps = 0, elsewhere = 0, on_floor = 0;
+  for (std::size_t y = 0; y < 480; ++y) {
+    for (std::size_t x = 8; x < 632; ++x) {
+      if (e[y * 640 + x] == 0) continue;
+      if (x >= 316 && x < 324) continue;  // the two halves' boundary
+      const bool near_step =
+          (y >= 98 && y <= 100) || (y >= 168 && y <= 170) || (y >= 238 && y <= 240);
+      if (x >= 324) {
+        ++on_floor;
+      } else if (near_step) {
+        ++at_steps;
+      } else {
+        ++elsewhere;
+      }
+    }
+  }
+  // Every column of the flight marks each of its three steps once; the floor climbs 0.12 m
+  // per two rows, above the threshold at 3 m, but as fast everywhere: no edge.
+  EXPECT_GE(at_steps, 3U * 300U);
+  EXPECT_LE(at_steps, 3U * 310U);
+  EXPECT_EQ(elsewhere, 0U);
+  EXPECT_EQ(on_floor, 0U);
+}
+
+TEST(StairVision, DepthEdgesFindAFlightTheImageDoesNotShow) {
+  StairVisionParams params;
+  params.depth_edges = true;
+  params.edge_depth_px = 5;
+  params.group_depth_gap_m = 1.0;
+  params.hough_threshold = 40;
+  params.hough_track_edges = true;
+  Pipeline with(params);
+  params.depth_edges = false;
+  Pipeline without(params);
+  for (Pipeline* p : {&with, &without}) {
+    p->set(cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 90, 90)));
+    staircase_depth(p->depth, 6);
+    p->vision.process(p->frame, {});
+  }
+  EXPECT_EQ(without.vision.group_count(), 0U);
+  ASSERT_EQ(with.vision.group_count(), 1U);
+  const perception::LineGroup& g = with.vision.groups()[0];
+  ASSERT_EQ(g.count, 3U);
+  // Each edge's depth is the nearer side's, the nosing's: 2.1, 2.4, 2.7 m bottom up.
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(with.vision.group_lines()[g.first + i].depth_m, 2.1 + 0.3 * i, 0.12);
+  }
+
+  // An image edge along one of the nosings (a lighter riser above it) is the same stair edge:
+  // the depth line beside it does not join as a fourth.
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 90, 90));
+  img(cv::Rect(0, 100, 300, 70)).setTo(cv::Scalar(160, 160, 160));
+  with.set(img);
+  with.vision.process(with.frame, {});
+  ASSERT_EQ(with.vision.group_count(), 1U);
+  EXPECT_EQ(with.vision.groups()[0].count, 3U);
+}
+
+TEST(StairVision, GroupsBreakAtDepthGaps) {
+  StairVisionParams params;
+  params.features = perception::StairFeatures::kThesisDepth;
+  params.edge_depth_px = 5;
+  params.group_depth_gap_m = 1.0;
+  Pipeline p(params);
+  // Three edges of a flight at 2.5, 2.0 and 1.5 m, and below them a floor line across the
+  // image whose middle meets the far wall at 6 m.
+  for (std::size_t y = 0; y < 480; ++y) {
+    for (std::size_t x = 0; x < 640; ++x) {
+      p.depth[y * 640 + x] = static_cast<std::uint16_t>(y < 130   ? 2500
+                                                        : y < 190 ? 2000
+                                                        : y < 250 ? 1500
+                                                        : x < 300 ? 1400
+                                                                  : 6000);
+    }
+  }
+  // The second edge lies 2 rows above its surface, as a dilated image edge does: its own
+  // pixel reads the surface behind (2.5 m), the nearest within 5 rows is its own (2.0 m).
+  const std::vector<ImageLine> lines = {line(100, 100, 300, 100), line(100, 128, 300, 128),
+                                        line(100, 200, 300, 200), line(0, 280, 639, 280)};
+  p.vision.group_lines_from(lines.data(), lines.size(), p.depth.data(), {});
+  ASSERT_EQ(p.vision.group_count(), 1U);
+  ASSERT_EQ(p.vision.groups()[0].count, 3U);  // the floor line (6 m) stays out
+  EXPECT_FLOAT_EQ(p.vision.feature(0).v[0], 0.15F);
+  EXPECT_FLOAT_EQ(p.vision.feature(0).v[1], 0.20F);
+  EXPECT_FLOAT_EQ(p.vision.feature(0).v[2], 0.25F);
+
+  // The thesis' pipeline: the floor line joins and every edge reads its own pixel.
+  params.edge_depth_px = 0;
+  params.group_depth_gap_m = 0.0;
+  Pipeline thesis(params);
+  thesis.depth = p.depth;
+  thesis.vision.group_lines_from(lines.data(), lines.size(), thesis.depth.data(), {});
+  ASSERT_EQ(thesis.vision.group_count(), 1U);
+  ASSERT_EQ(thesis.vision.groups()[0].count, 4U);
+  EXPECT_FLOAT_EQ(thesis.vision.feature(0).v[0], 0.60F);
+  EXPECT_FLOAT_EQ(thesis.vision.feature(0).v[1], 0.15F);
+  EXPECT_FLOAT_EQ(thesis.vision.feature(0).v[2], 0.25F);
+  EXPECT_FLOAT_EQ(thesis.vision.feature(0).v[3], 0.25F);
+}
+
 TEST(StairVision, GeometricVectorIsGravityAligned) {
   // A camera 0.5 m above two edges 0.2 m apart in height and 0.3 m in distance, pitched down
   // 20°: the levelled vector reads rise 0.2 and run 0.3 whatever the pitch.
@@ -422,6 +547,12 @@ TEST(StairClassifier, LoaderMatchesOpenCvAndTrainingRepeats) {
                                 : perception::StairFeatures::kGeometric;
     opt.c = 1.0;
     opt.gamma = 0.5;
+    if (variant == perception::StairVariant::kGeometric) {  // Strider's pipeline additions
+      opt.pipeline.depth_edges = true;
+      opt.pipeline.depth_jump_m = 0.05;
+      opt.pipeline.edge_depth_px = 4;
+      opt.pipeline.group_depth_gap_m = 0.8;
+    }
     const std::string a = testing::TempDir() + "stairs_a.yml";
     const std::string b = testing::TempDir() + "stairs_b.yml";
     std::string err;
@@ -435,6 +566,8 @@ TEST(StairClassifier, LoaderMatchesOpenCvAndTrainingRepeats) {
     perception::StairClassifier clf;
     ASSERT_TRUE(clf.load(arena, a, &err)) << err;
     EXPECT_EQ(clf.variant(), variant);
+    // The model carries the pipeline it was trained with.
+    EXPECT_EQ(perception::pipeline_difference(clf.pipeline(), opt.pipeline, nullptr), nullptr);
     // Fresh vectors: our decision function against OpenCV's predict on the same models.
     std::vector<float> tx;
     std::vector<int> ty;
@@ -469,6 +602,33 @@ TEST(StairClassifier, LoaderMatchesOpenCvAndTrainingRepeats) {
     std::remove(a.c_str());
     std::remove(b.c_str());
   }
+}
+
+TEST(StairClassifier, PipelineDifferenceNamesTheKey) {
+  StairVisionParams a, b;
+  EXPECT_EQ(perception::pipeline_difference(a, b, nullptr), nullptr);
+  b.hough_track_edges = true;
+  EXPECT_STREQ(perception::pipeline_difference(a, b, nullptr), "hough.track_edges");
+  b = a;
+  b.edge_depth_px = 5;
+  EXPECT_STREQ(perception::pipeline_difference(a, b, nullptr), "edge_depth_px");
+  b = a;
+  b.group_depth_gap_m = 1.0;
+  EXPECT_STREQ(perception::pipeline_difference(a, b, nullptr), "group_depth_gap");
+  b = a;
+  b.depth_edges = true;
+  EXPECT_STREQ(perception::pipeline_difference(a, b, nullptr), "depth_edges.enabled");
+  a.depth_edges = true;
+  b.depth_jump_m = 0.05;
+  std::string what;
+  EXPECT_STREQ(perception::pipeline_difference(a, b, &what), "depth_edges.jump");
+  EXPECT_NE(what.find("0.05"), std::string::npos);
+  b = a;
+  b.depth_smooth_px = 7;
+  EXPECT_STREQ(perception::pipeline_difference(a, b, nullptr), "depth_edges.smooth_px");
+  // Without depth edges their other parameters mean nothing.
+  a.depth_edges = b.depth_edges = false;
+  EXPECT_EQ(perception::pipeline_difference(a, b, nullptr), nullptr);
 }
 
 TEST(StairClassifier, RefusesBadModelFiles) {

@@ -41,7 +41,26 @@ struct StairVisionParams {
   double group_slope_deg = 1.5;        // parallel within this
   double group_window_px = 85.0;       // consecutive edges of a group at most this far apart
   std::uint32_t min_group_lines = 2;
+  // Strider's additions (0: off, the thesis). An edge's depth is the nearest surface within
+  // edge_depth_px rows of its midpoint: a nosing seen from below hides the tread behind it,
+  // so its midpoint pixel reads either side, and image edges lie up to half the dilation
+  // kernel off the boundary. Consecutive lines of a group differ in depth by at most
+  // group_depth_gap_m: a floor line across the image lines up with a flight's edges in the
+  // image, not in depth.
+  std::uint32_t edge_depth_px = 0;
+  double group_depth_gap_m = 0.0;
   float max_range_m = 10.0F;  // depth scale; groups with a depth beyond it are rejected
+  // Depth edges, Strider's addition (off in the thesis' pipeline): rows where the depth,
+  // averaged over depth_smooth_px columns, jumps between the rows above and below by more
+  // than depth_jump_m + depth_jump_per_m2 z^2 (z the nearer side; the noise of a stereo or
+  // structured-light sensor grows with z^2). Above a low camera every stair nosing hides the
+  // next tread, so it is such a jump however alike the risers look; Hough's lines on these
+  // edges join the image's where no parallel image line lies within depth_merge_px.
+  bool depth_edges = false;
+  std::uint32_t depth_smooth_px = 9;  // odd
+  double depth_jump_m = 0.04;
+  double depth_jump_per_m2 = 0.008;
+  double depth_merge_px = 10.0;
   StairFeatures features = StairFeatures::kGeometric;
   std::uint64_t seed = 1;  // Hough's point order, reseeded every frame (deterministic)
 };
@@ -68,7 +87,7 @@ struct CameraTilt {
 };
 
 struct StairVisionTimes {
-  double gray_ms = 0, dilate_ms = 0, canny_ms = 0, hough_ms = 0, group_ms = 0;
+  double gray_ms = 0, dilate_ms = 0, canny_ms = 0, depth_edges_ms = 0, hough_ms = 0, group_ms = 0;
 };
 
 inline constexpr std::size_t kStairFeatureDim = 16;
@@ -93,7 +112,8 @@ class StairVision {
   void to_gray(const std::uint8_t* bgr);
   void dilate();
   void canny();
-  void hough();
+  void find_depth_edges(const std::uint16_t* depth);  // when params().depth_edges
+  void hough();  // on the image's edges, then (with depth edges) on the depth's
   // Filters, de-duplicates and groups the Hough lines, reads depth and makes the vectors.
   void group(const std::uint16_t* depth, const CameraTilt& tilt);
 
@@ -105,8 +125,11 @@ class StairVision {
   [[nodiscard]] const std::uint8_t* gray() const { return gray_.data(); }
   [[nodiscard]] const std::uint8_t* dilated() const { return dilated_.data(); }
   [[nodiscard]] const std::uint8_t* edges() const { return edges_.data(); }  // 255 = edge
+  [[nodiscard]] const std::uint8_t* depth_edges() const { return depth_edges_.data(); }
   [[nodiscard]] const ImageLine* hough_lines() const { return hough_.data(); }
   [[nodiscard]] std::size_t hough_count() const { return hough_.size(); }
+  [[nodiscard]] const ImageLine* depth_hough_lines() const { return depth_hough_.data(); }
+  [[nodiscard]] std::size_t depth_hough_count() const { return depth_hough_.size(); }
   [[nodiscard]] const ImageLine* group_lines() const { return grouped_.data(); }
   [[nodiscard]] const LineGroup* groups() const { return groups_.data(); }
   [[nodiscard]] std::size_t group_count() const { return groups_.size(); }
@@ -120,8 +143,11 @@ class StairVision {
   // Depth in metres at (x, y): the pixel, else the nearest valid one in a 5 x 5 window; 0 when
   // none. Public for the projection of detections.
   [[nodiscard]] float depth_at(const std::uint16_t* depth, float x, float y) const;
+  // An edge's depth at (x, y): see StairVisionParams::edge_depth_px; depth_at when it is 0.
+  [[nodiscard]] float edge_depth_at(const std::uint16_t* depth, float x, float y) const;
 
  private:
+  void hough_on(const std::uint8_t* edges, core::FixedVector<ImageLine>& out);
   void make_feature(const LineGroup& g, const std::uint16_t* depth, const CameraTilt& tilt,
                     FeatureVector& out) const;
 
@@ -152,6 +178,11 @@ class StairVision {
   core::FixedVector<std::uint8_t> mask_;
   core::FixedVector<std::uint32_t> path_;  // pixels of the segment being walked
   std::uint32_t num_angle_ = 0, num_rho_ = 0;
+  // Depth edges: the row-smoothed depth (0 = none), the step across each row, the edge map.
+  core::FixedVector<std::uint16_t> depth_smooth_;
+  core::FixedVector<std::int16_t> depth_step_;
+  core::FixedVector<std::uint8_t> depth_edges_;
+  core::FixedVector<ImageLine> depth_hough_;
   core::Rng rng_{1};
   // Grouping.
   core::FixedVector<ImageLine> hough_, kept_, grouped_;
