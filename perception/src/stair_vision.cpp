@@ -326,29 +326,30 @@ void StairVision::find_depth_edges(const std::uint16_t* depth) {
     }
   }
   // d(y) once per pixel, then the test per pixel: most fail the first comparison.
-  std::int16_t* st = depth_step_.data();
+  std::int32_t* st = depth_step_.data();
   const std::uint16_t* sm = depth_smooth_.data();
-  std::memset(st, 0, depth_step_.size() * sizeof(std::int16_t));
+  std::memset(st, 0, depth_step_.size() * sizeof(std::int32_t));
   for (std::size_t y = 1; y + 1 < h; ++y) {
     const std::uint16_t* __restrict above = sm + (y - 1) * w;
     const std::uint16_t* __restrict below = sm + (y + 1) * w;
-    std::int16_t* __restrict out = st + y * w;
+    std::int32_t* __restrict out = st + y * w;
     for (std::size_t x = 0; x < w; ++x) {
-      const int d = above[x] != 0 && below[x] != 0 ? below[x] - above[x] : 0;
-      out[x] = static_cast<std::int16_t>(std::clamp(d, -32767, 32767));
+      const std::int32_t a = above[x], b = below[x];
+      out[x] = a != 0 && b != 0 ? b - a : 0;
     }
   }
   const auto scale = static_cast<float>(k_.depth_scale);
   const auto base = static_cast<float>(p_.depth_jump_m) / scale;
+  const auto base_units = static_cast<std::int32_t>(std::min(base, 1e9F));  // d <= base: no edge
   const float per = static_cast<float>(p_.depth_jump_per_m2) * scale;
   std::uint8_t* e = depth_edges_.data();
   std::memset(e, 0, depth_edges_.size());
   for (std::size_t y = 3; y + 3 < h; ++y) {
-    const std::int16_t* row = st + y * w;
-    const std::int16_t *up1 = row - w, *up2 = row - 2 * w, *dn1 = row + w, *dn2 = row + 2 * w;
+    const std::int32_t* row = st + y * w;
+    const std::int32_t *up1 = row - w, *up2 = row - 2 * w, *dn1 = row + w, *dn2 = row + 2 * w;
     for (std::size_t x = 0; x < w; ++x) {
-      const int d = std::abs(row[x]);
-      if (static_cast<float>(d) <= base) continue;
+      const std::int32_t d = std::abs(row[x]);
+      if (d <= base_units) continue;
       // The row of the largest step: none as large just above, none larger just below.
       if (d <= std::abs(up1[x]) || d < std::abs(dn1[x])) continue;
       const auto z = static_cast<float>(std::min(sm[(y - 1) * w + x], sm[(y + 1) * w + x]));

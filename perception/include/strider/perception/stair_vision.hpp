@@ -180,7 +180,7 @@ class StairVision {
   std::uint32_t num_angle_ = 0, num_rho_ = 0;
   // Depth edges: the row-smoothed depth (0 = none), the step across each row, the edge map.
   core::FixedVector<std::uint16_t> depth_smooth_;
-  core::FixedVector<std::int16_t> depth_step_;
+  core::FixedVector<std::int32_t> depth_step_;
   core::FixedVector<std::uint8_t> depth_edges_;
   core::FixedVector<ImageLine> depth_hough_;
   core::Rng rng_{1};
