@@ -1,21 +1,45 @@
-configure_file(src/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp @ONLY)
+configure_file(cli/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.hpp @ONLY)
 
+# The robot program (docs/architecture.md): the backend-neutral assembly, its tasks and table
+# (robot/), one assembly per backend (backends/), the configuration (config/) and the report
+# and map files (report/). Private headers are found by name across these folders.
+set(STRIDER_APP_PRIVATE_DIRS
+  ${CMAKE_CURRENT_SOURCE_DIR}/robot ${CMAKE_CURRENT_SOURCE_DIR}/backends
+  ${CMAKE_CURRENT_SOURCE_DIR}/report ${CMAKE_CURRENT_SOURCE_DIR}/config
+  ${CMAKE_CURRENT_BINARY_DIR}/generated CACHE INTERNAL "the robot program's private headers")
 strider_module(app
-  SOURCES src/scheduler.cpp src/config.cpp src/tasks.cpp src/runtime.cpp src/report.cpp
-          src/planning.cpp src/map_io.cpp src/nav_report.cpp src/map_cli.cpp src/lidar_cli.cpp src/sensor_cli.cpp src/ffs_gadget.cpp
-          src/map.cpp src/eval.cpp src/cli.cpp src/drive_setup.cpp src/drive_test.cpp
-          src/wire_sim.cpp src/stair_dataset.cpp src/stairs_cli.cpp src/stair_task.cpp
+  SOURCES robot/scheduler.cpp robot/tasks.cpp robot/runtime.cpp robot/planning.cpp
+          robot/stair_task.cpp robot/drive_setup.cpp robot/drive_stack.cpp robot/control.cpp
+          backends/sim_backend.cpp backends/wire_sim.cpp backends/linux_backend.cpp
+          config/config.cpp
+          report/report.cpp report/nav_report.cpp report/map.cpp report/map_io.cpp
   PUBLIC_DEPS strider::hal strider::hal_sim strider::perception strider::nav
   PRIVATE_DEPS strider::hal_canopen strider::hal_odrive strider::hal_linux strider::hal_lidar
                strider::hal_scip strider::hal_mavlink yaml-cpp Threads::Threads opencv_core
                opencv_imgproc opencv_imgcodecs)
-target_include_directories(strider_app PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(strider_app PRIVATE ${STRIDER_APP_PRIVATE_DIRS})
 
-add_executable(strider src/main.cpp)
-target_link_libraries(strider PRIVATE strider::app)
+# The command-line tools (tools/): datasets, training and evaluation, lidar decoding, sensor
+# checks and simulated sensors, the drive bench, maps from keyframes, the control client. The
+# robot program does not depend on them.
+add_library(strider_tools STATIC
+  tools/lidar_cli.cpp tools/map_cli.cpp tools/sensor_cli.cpp tools/ffs_gadget.cpp
+  tools/stair_dataset.cpp tools/stairs_cli.cpp tools/eval.cpp tools/drive_test.cpp
+  tools/ctl.cpp cli/cli.cpp)
+add_library(strider::tools ALIAS strider_tools)
+target_include_directories(strider_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools
+  PRIVATE ${STRIDER_APP_PRIVATE_DIRS})
+target_link_libraries(strider_tools PUBLIC strider::options strider::app
+  PRIVATE strider::hal_canopen strider::hal_odrive strider::hal_linux strider::hal_lidar
+          strider::hal_scip strider::hal_mavlink yaml-cpp Threads::Threads opencv_core
+          opencv_imgproc opencv_imgcodecs opencv_ml)
 
-# The drive bench tools without OpenCV and the perception stack (only what the drive code
+add_executable(strider cli/main.cpp)
+target_link_libraries(strider PRIVATE strider::tools)
+
+# The bench tools without OpenCV and the perception stack (only what the drive code
 # references is linked; --as-needed keeps the unused shared libraries out).
-add_executable(strider-drive src/drive_main.cpp)
-target_link_libraries(strider-drive PRIVATE strider::app)
+add_executable(strider-drive cli/drive_main.cpp)
+target_link_libraries(strider-drive PRIVATE strider::tools)
+target_include_directories(strider-drive PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
 target_link_options(strider-drive PRIVATE -Wl,--as-needed)

@@ -32,6 +32,8 @@ const char* goal_outcome_name(GoalOutcome o) {
       return "reached";
     case GoalOutcome::kInfeasible:
       return "infeasible";
+    case GoalOutcome::kCancelled:
+      return "cancelled";
   }
   return "?";
 }
@@ -97,6 +99,31 @@ bool Navigator::add_goal(double x, double y) {
   g.x = x;
   g.y = y;
   return goals_.push_back(g);
+}
+
+bool Navigator::add_goal(double x, double y, double yaw) {
+  GoalRecord g;
+  g.x = x;
+  g.y = y;
+  g.yaw = yaw;
+  g.has_yaw = true;
+  return goals_.push_back(g);
+}
+
+std::size_t Navigator::cancel(core::TimeNs now) {
+  std::size_t n = 0;
+  for (std::size_t i = current_; i < goals_.size(); ++i) {
+    GoalRecord& g = goals_[i];
+    if (g.outcome != GoalOutcome::kPending && g.outcome != GoalOutcome::kActive) continue;
+    g.outcome = GoalOutcome::kCancelled;
+    g.reason = "cancelled by the operator";
+    g.ended = now;
+    ++n;
+  }
+  current_ = goals_.size();
+  dwa_->clear_path();
+  state_ = State::kPlan;
+  return n;
 }
 
 void Navigator::finish(core::TimeNs now, GoalOutcome o, const char* reason) {

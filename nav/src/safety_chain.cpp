@@ -16,6 +16,8 @@ const char* stop_cause_name(StopCause c) {
       return "drive fault";
     case StopCause::kControlSlip:
       return "control rate group slipping";
+    case StopCause::kOperatorStop:
+      return "operator stop";
     case StopCause::kCommandTimeout:
       return "command timeout";
     case StopCause::kSensorStale:
@@ -45,6 +47,7 @@ StopCause SafetyChain::latched_cause(const SafetyInputs& in) {
   if (in.heartbeat_lost) return StopCause::kHeartbeatLost;
   if (in.drive_fault) return StopCause::kDriveFault;
   if (in.control_slip) return StopCause::kControlSlip;
+  if (in.operator_stop) return StopCause::kOperatorStop;
   return StopCause::kNone;
 }
 

@@ -1,10 +1,10 @@
 find_package(benchmark REQUIRED)
 add_executable(strider_bench_core bench_core.cpp)
-target_link_libraries(strider_bench_core PRIVATE strider::app strider::hal_sim benchmark::benchmark
+target_link_libraries(strider_bench_core PRIVATE strider::tools strider::hal_sim benchmark::benchmark
   strider::options)
 
 add_executable(strider_bench_sim bench_sim.cpp)
-target_link_libraries(strider_bench_sim PRIVATE strider::app strider::hal_sim benchmark::benchmark
+target_link_libraries(strider_bench_sim PRIVATE strider::tools strider::hal_sim benchmark::benchmark
   strider::options)
 target_compile_definitions(strider_bench_sim PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -25,12 +25,12 @@ else()
   add_library(strider_bench_stream_ref STATIC bench_stream_none.cpp)
   message(STATUS "strider_bench_stream: OctoMap / PCL not found (scripts/setup --bench), comparisons n/a")
 endif()
-target_link_libraries(strider_bench_stream PRIVATE strider_bench_stream_ref strider::app
+target_link_libraries(strider_bench_stream PRIVATE strider_bench_stream_ref strider::tools
   strider::hal_sim strider::perception strider::options)
 target_compile_definitions(strider_bench_stream PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(strider_bench_structures bench_structures.cpp)
-target_link_libraries(strider_bench_structures PRIVATE strider::app strider::options)
+target_link_libraries(strider_bench_structures PRIVATE strider::tools strider::options)
 target_compile_definitions(strider_bench_structures PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Navigation costs (issue 7): plan, inflation, DWA and mapping medians.
@@ -52,6 +52,6 @@ target_include_directories(strider_bench_sensors PRIVATE ${CMAKE_SOURCE_DIR}/tes
 
 # RGB-D stair detection: frames/s on one core and the time of each stage (issue 9).
 add_executable(strider_bench_stairs bench_stairs.cpp)
-target_link_libraries(strider_bench_stairs PRIVATE strider::app strider::options)
-target_include_directories(strider_bench_stairs PRIVATE ${PROJECT_SOURCE_DIR}/app/src)
+target_link_libraries(strider_bench_stairs PRIVATE strider::tools strider::options)
+target_include_directories(strider_bench_stairs PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${PROJECT_SOURCE_DIR}/app/tools)
 target_compile_definitions(strider_bench_stairs PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

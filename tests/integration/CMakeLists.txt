@@ -1,17 +1,17 @@
 strider_test(strider_integration_run SOURCES test_run.cpp
-  LIBS strider::app yaml-cpp LABELS integration)
+  LIBS strider::tools yaml-cpp LABELS integration)
 
 # Closed-loop navigation in every shipped world (several simulated minutes each): host-speed
 # builds only; the sanitized and emulated builds run the default mission's tests instead.
 if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   strider_test(strider_integration_nav_worlds SOURCES test_nav_worlds.cpp
-    LIBS strider::app yaml-cpp LABELS "integration;nav-worlds")
+    LIBS strider::tools yaml-cpp LABELS "integration;nav-worlds")
 endif()
 
 # The wire-level mission: a short run in every build; the whole mission against the direct
 # simulation's detections in host-speed builds.
 strider_test(strider_integration_wire SOURCES test_wire.cpp
-  LIBS strider::app strider::hal_linux strider::hal_lidar yaml-cpp LABELS integration)
+  LIBS strider::tools strider::hal_linux strider::hal_lidar yaml-cpp LABELS integration)
 if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(strider_integration_wire PRIVATE STRIDER_WIRE_FULL_MISSION=1)
 else()
@@ -22,7 +22,7 @@ endif()
 # AddressSanitizer's own allocator forbids: it runs in every build but the asan one.
 if(NOT STRIDER_SANITIZE)
   strider_test(strider_integration_zero_alloc SOURCES test_zero_alloc.cpp counting_allocator.cpp
-    LIBS strider::app LABELS integration)
+    LIBS strider::tools LABELS integration)
 endif()
 
 # The real binary, as a user runs it: exit codes and a valid JSON report. These start host

@@ -1,7 +1,7 @@
 strider_test(strider_unit_core SOURCES test_containers.cpp test_arena.cpp
   LIBS strider::core Threads::Threads LABELS unit)
 strider_test(strider_unit_scheduler SOURCES test_scheduler.cpp
-  LIBS strider::app strider::hal_sim strider::hal_linux LABELS unit)
+  LIBS strider::tools strider::hal_sim strider::hal_linux LABELS unit)
 strider_test(strider_unit_hal_sim SOURCES test_sim_hal.cpp
   LIBS strider::hal_sim LABELS unit)
 strider_test(strider_unit_modules SOURCES test_modules.cpp
@@ -11,25 +11,25 @@ strider_test(strider_unit_stream SOURCES test_stream.cpp
 strider_test(strider_unit_structures SOURCES test_structures.cpp
   LIBS strider::perception LABELS unit)
 strider_test(strider_unit_config SOURCES test_config.cpp
-  LIBS strider::app LABELS unit)
+  LIBS strider::tools LABELS unit)
 strider_test(strider_unit_clock SOURCES test_clock_conformance.cpp
   LIBS strider::hal_sim strider::hal_linux LABELS unit)
 strider_test(strider_unit_dependencies SOURCES test_dependencies.cpp
   LIBS Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp PkgConfig::LIBUSB PkgConfig::LIBGPIOD LABELS unit)
 strider_test(strider_unit_canopen SOURCES test_canopen.cpp
   LIBS strider::hal_sim strider::hal_canopen LABELS unit)
-strider_test(strider_unit_eval SOURCES test_eval.cpp LIBS strider::app LABELS unit)
+strider_test(strider_unit_eval SOURCES test_eval.cpp LIBS strider::tools LABELS unit)
 strider_test(strider_unit_plant SOURCES test_plant.cpp
   LIBS strider::hal_sim strider::hal_canopen strider::nav LABELS unit)
 strider_test(strider_unit_drive SOURCES test_drive.cpp
   LIBS strider::nav strider::hal_sim strider::hal_odrive strider::hal_linux LABELS unit)
 strider_test(strider_unit_drive_task SOURCES test_drive_task.cpp
-  LIBS strider::app strider::hal_sim LABELS unit)
+  LIBS strider::tools strider::hal_sim LABELS unit)
 # The drive's tasks are private to the app; this test reaches them directly.
-target_include_directories(strider_unit_drive_task PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+target_include_directories(strider_unit_drive_task PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
 strider_test(strider_unit_nav SOURCES test_nav.cpp LIBS strider::nav LABELS unit)
-strider_test(strider_unit_occupancy SOURCES test_occupancy.cpp LIBS strider::app LABELS unit)
-target_include_directories(strider_unit_occupancy PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+strider_test(strider_unit_occupancy SOURCES test_occupancy.cpp LIBS strider::tools LABELS unit)
+target_include_directories(strider_unit_occupancy PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
 strider_test(strider_unit_mavlink SOURCES test_mavlink.cpp
   LIBS strider::hal_mavlink strider::hal_sim LABELS unit)
 strider_test(strider_unit_lidar_packets SOURCES test_lidar_packets.cpp
@@ -43,8 +43,8 @@ if(CMAKE_CROSSCOMPILING)
 else()
   target_compile_definitions(strider_unit_sensor_links PRIVATE STRIDER_QEMU_USER=0)
 endif()
-strider_test(strider_unit_lidar_cli SOURCES test_lidar_cli.cpp LIBS strider::app strider::hal_lidar LABELS unit)
-target_include_directories(strider_unit_lidar_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+strider_test(strider_unit_lidar_cli SOURCES test_lidar_cli.cpp LIBS strider::tools strider::hal_lidar LABELS unit)
+target_include_directories(strider_unit_lidar_cli PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
 strider_test(strider_unit_v4l2 SOURCES test_v4l2.cpp LIBS strider::hal_linux LABELS unit)
 strider_test(strider_unit_usb SOURCES test_usb.cpp LIBS strider::hal_linux LABELS unit)
 # The JPEG decoder is checked against libjpeg-turbo (a test-only dependency, installed with
@@ -69,5 +69,5 @@ else()
   strider_test(strider_unit_stair_vision SOURCES test_stair_vision.cpp
     LIBS strider::perception ${OpenCV_LIBS} LABELS unit)
 endif()
-strider_test(strider_unit_stairs_app SOURCES test_stairs_app.cpp LIBS strider::app LABELS unit)
-target_include_directories(strider_unit_stairs_app PRIVATE ${CMAKE_SOURCE_DIR}/app/src)
+strider_test(strider_unit_stairs_app SOURCES test_stairs_app.cpp LIBS strider::tools LABELS unit)
+target_include_directories(strider_unit_stairs_app PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)

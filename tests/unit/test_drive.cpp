@@ -219,6 +219,7 @@ TEST(SafetyChain, EveryLatchedCauseQuickStopsAndNeedsClearAndEnable) {
       {StopCause::kHeartbeatLost, [](nav::SafetyInputs& i, bool on) { i.heartbeat_lost = on; }},
       {StopCause::kDriveFault, [](nav::SafetyInputs& i, bool on) { i.drive_fault = on; }},
       {StopCause::kControlSlip, [](nav::SafetyInputs& i, bool on) { i.control_slip = on; }},
+      {StopCause::kOperatorStop, [](nav::SafetyInputs& i, bool on) { i.operator_stop = on; }},
   };
   for (const Case& k : cases) {
     SCOPED_TRACE(nav::stop_cause_name(k.cause));

@@ -174,6 +174,13 @@ struct BaseConfig {
   nav::VelocityLimits limits{};
 };
 
+// The operator's control socket and the real robot's bring-up (docs/robot.md).
+struct ControlConfig {
+  std::string socket;           // a Unix domain socket path; empty: no control socket
+  std::string group;            // the group that may use it besides the owner (empty: own)
+  double startup_timeout = 10;  // s for every device to deliver and every drive to come up
+};
+
 struct RobotConfig {
   std::string file;
   std::string name;
@@ -189,6 +196,7 @@ struct RobotConfig {
   GpioLineConfig estop{};
   GpioLineConfig motor_enable{};
   SafetyConfig safety{};
+  ControlConfig control{};
 };
 
 struct GroupConfig {
@@ -283,7 +291,13 @@ struct MissionConfig {
   std::vector<FaultConfig> faults;
   RobotConfig robot;
   ParamsConfig params;
+  // No world: the real robot (the robot file's linux devices), which starts at `start` in
+  // its own map frame and maps `area` (min x, min y, max x, max y); goals come from the
+  // mission (world.goals holds them) and from `strider ctl`.
+  bool has_world = true;
   WorldConfig world;
+  core::Pose2 start{};
+  double area[4] = {-20.0, -20.0, 20.0, 20.0};
 };
 
 // Loads and validates a mission and the files it names (paths relative to the mission file).

@@ -28,6 +28,7 @@ struct RunHooks {
 
 // Lockstep: every rate group in the caller's thread on the simulated clock (deterministic).
 // Realtime: one thread per rate group on the host clock, the simulated devices read host time.
+// A mission without a world runs the real robot, always in real time.
 enum class RunMode { kLockstep, kRealtime };
 
 struct RunOptions {
@@ -53,6 +54,9 @@ struct RunSummary {
   std::uint64_t ticks = 0;
   bool stopped_early = false;  // by a signal
   bool route_done = false;
+  // Real devices: a device that did not come up within control.startup_timeout (named).
+  bool startup_failed = false;
+  char failure[1024] = {0};
 };
 
 class Runtime {
@@ -94,8 +98,12 @@ class Runtime {
   struct Parts;
 
  private:
-  [[nodiscard]] bool init_navigation(const RobotConfig& rc, const WorldConfig& wc,
-                                     hal::PoseSource& pose_source, ErrorText& error);
+  // Every sensor delivered and every drive is operational; else false, with what is not up
+  // written into `why` when given.
+  [[nodiscard]] bool devices_up(char* why, std::size_t size) const;
+  void shut_down();  // real devices: decelerate to rest before the drives are disabled
+  [[nodiscard]] bool init_navigation(const RobotConfig& rc, hal::PoseSource& pose_source,
+                                     ErrorText& error);
   MissionConfig config_;
   std::unique_ptr<Parts> parts_;
 };

@@ -55,11 +55,13 @@ class Recovery {
   double last_yaw_ = 0.0;
 };
 
-enum class GoalOutcome : std::uint8_t { kPending, kActive, kReached, kInfeasible };
+enum class GoalOutcome : std::uint8_t { kPending, kActive, kReached, kInfeasible, kCancelled };
 [[nodiscard]] const char* goal_outcome_name(GoalOutcome o);
 
 struct GoalRecord {
   double x = 0.0, y = 0.0;
+  double yaw = 0.0;  // the heading asked for (recorded; the navigator ends on position)
+  bool has_yaw = false;
   GoalOutcome outcome = GoalOutcome::kPending;
   const char* reason = "";      // why it was not reached
   double planned_length = 0.0;  // m, the first plan's
@@ -93,6 +95,12 @@ class Navigator {
   [[nodiscard]] bool init(core::Arena& arena, std::size_t max_goals, const NavigatorParams& p,
                           GlobalPlanner& planner, DwaPlanner& dwa);
   [[nodiscard]] bool add_goal(double x, double y);
+  // A goal given at run time (the operator's), queued after the others; false when full.
+  [[nodiscard]] bool add_goal(double x, double y, double yaw);
+  // The operator's cancel: the goal in progress and every queued one end as cancelled, and
+  // the robot is held. Returns how many were cancelled.
+  std::size_t cancel(core::TimeNs now);
+  [[nodiscard]] std::size_t capacity() const { return goals_.capacity(); }
 
   // One cycle; the planner plans on the global costmap it was bound to at init, the DWA and
   // recovery use `local`. `global_changed`: the global costmap was updated since the last

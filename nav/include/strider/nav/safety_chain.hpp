@@ -7,9 +7,9 @@
 //               decelerates to zero at the limits and resumes when fresh data comes (a
 //               "soft stop": nothing failed, the planner or a sensor is merely late)
 //   safe stop (latched) -> e-stop, CAN bus-off, a drive's heartbeat lost, a drive fault, the
-//               control rate group slipping: quick stop on every drive. Leaving it needs the
-//               cause gone and then an explicit enable; an enable while a cause is present is
-//               refused and counted.
+//               control rate group slipping, an operator's stop: quick stop on every drive. Leaving
+//               it needs the cause gone and then an explicit enable; an enable while a cause is
+//               present is refused and counted.
 #include <cstdint>
 
 #include "strider/core/time.hpp"
@@ -24,10 +24,11 @@ enum class StopCause : std::uint8_t {
   kHeartbeatLost,   // a drive's heartbeat went silent
   kDriveFault,      // a drive reports a fault, or failed its configuration after start-up
   kControlSlip,     // the control rate group missed its deadlines
+  kOperatorStop,    // an operator's stop (`strider ctl stop`)
   kCommandTimeout,  // soft: no fresh velocity command
   kSensorStale,     // soft: a perception sensor stopped delivering
 };
-inline constexpr int kStopCauseCount = 8;
+inline constexpr int kStopCauseCount = 9;
 [[nodiscard]] const char* stop_cause_name(StopCause c);
 // Quick-stop causes latch; soft ones only decelerate.
 [[nodiscard]] constexpr bool latches(StopCause c) {
@@ -43,6 +44,7 @@ struct SafetyInputs {
   bool heartbeat_lost = false;  // some drive
   bool drive_fault = false;     // some drive
   bool control_slip = false;    // the slip limit was exceeded
+  bool operator_stop = false;   // one operator's stop request (latches like a press)
   bool drives_ready = false;    // every drive configured and healthy (torque or not)
   bool drives_enabled = false;  // every drive producing torque with fresh feedback
   bool wheels_stopped = false;  // every wheel at rest (or the quick-stop time is over)

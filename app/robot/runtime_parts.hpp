@@ -1,66 +1,43 @@
 #pragma once
-// Private: what the Runtime owns, shared by runtime.cpp and report.cpp.
+// Private: what the Runtime owns, shared by the assembly (runtime.cpp), the report and map.png.
+// Backend-neutral: the devices are reached through `backend->devices()` (HAL interfaces only);
+// the simulator, where there is one, only through `backend->sim()`, for scoring.
 #include <atomic>
+#include <memory>
 #include <optional>
-#include <thread>
 
+#include "backend.hpp"
+#include "control.hpp"
 #include "drive_setup.hpp"
 #include "event_log.hpp"
-#include "faults.hpp"
 #include "planning.hpp"
 #include "stair_task.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
-#include "strider/hal/sim/sim_body.hpp"
-#include "strider/hal/sim/sim_can.hpp"
-#include "strider/hal/sim/sim_clock.hpp"
-#include "strider/hal/sim/sim_gpio.hpp"
-#include "strider/hal/sim/sim_plant.hpp"
-#include "strider/hal/sim/sim_sensors.hpp"
-#include "strider/hal/sim/sim_world.hpp"
 #include "strider/perception/hit_grid.hpp"
 #include "task_table.hpp"
 #include "tasks.hpp"
-#include "wire_sim.hpp"
 
 namespace strider::app {
 
 // Everything the robot program owns, constructed in place once at init.
 struct Runtime::Parts {
-  core::Arena hal_arena{"hal.sim"};
+  core::Arena hal_arena{"hal"};
   core::Arena perception_arena{"perception"};
   core::Arena nav_arena{"nav"};
   core::Arena app_arena{"app"};
 
-  // Simulation HAL (the only backend set in this build).
-  hal::sim::SimClock clock;
+  // The CPU's own time: task budgets, wall time, the real-time rate groups' sleeps.
   hal::linux_backend::LinuxClock host_clock;
-  hal::sim::SimWorld world;
-  hal::sim::SimBody body;
-  bool realtime = false;  // rate-group threads on the host clock instead of lockstep
-  std::optional<hal::sim::SimCanNetwork> can_net;
-  hal::sim::SimCanBus* can = nullptr;
-  hal::sim::SimPlant plant;
-  std::optional<hal::sim::SimLaserScanner> coronal;
-  std::optional<hal::sim::SimLaserScanner> horizontal;
-  std::optional<hal::sim::SimSpinningLidar> lidar;
-  std::optional<hal::sim::SimRgbdCamera> rgbd;
-  std::optional<hal::sim::SimImu> imu;
-  std::optional<hal::sim::SimGpioInput> estop_line;
-  hal::sim::SimGpioOutput motor_enable;
-  // Sensors with `backend: wire`: Linux drivers against the simulated devices.
-  WireSim wire;
-  FaultInjector faults;
-  // Real-time mode: the plant steps on its own thread, like hardware that runs regardless.
-  std::thread plant_thread;
-  std::atomic<bool> plant_run{false};
+  std::unique_ptr<Backend> backend;
+  bool realtime = false;        // rate-group threads instead of lockstep on a simulated clock
+  bool real_devices = false;    // the linux backend: bring-up checks, operator enable
   core::TimeNs mission_t0 = 0;  // device-clock time the mission started at
-  bool was_moving = false;
 
   EventLog events;
-  // Structures found by perception (the structure-detection issue fills these; empty before).
+  // Structures found by perception.
   std::vector<Detection> door_detections;
   std::vector<Detection> stair_detections;
   perception::HitGrid map;
@@ -94,6 +71,10 @@ struct Runtime::Parts {
   MapFeed map_feed;
   PerceptionOut perception_out;
   PlanningTask planning_task;
+  // Operator control (robot file control.socket).
+  ControlPort control;
+  ControlServer control_server;
+  bool control_open = false;
 
   Scheduler scheduler;
   RateGroupSpec groups[std::size(kGroupTable)];
@@ -101,6 +82,8 @@ struct Runtime::Parts {
   std::size_t task_count = 0;
 
   core::Arena* arenas[4] = {&hal_arena, &perception_arena, &nav_arena, &app_arena};
+
+  [[nodiscard]] const RobotDevices& dev() const { return backend->devices(); }
 };
 
 }  // namespace strider::app

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "runtime_parts.hpp"
+#include "sim_backend.hpp"
 
 namespace strider::app {
 
@@ -43,7 +44,11 @@ void rect(cv::Mat& img, const View& v, double cx, double cy, double yaw, double 
 
 bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   const Parts& p = *parts_;
-  const hal::sim::SimWorld& w = p.world;
+  // The picture is the simulator's view (true outlines and path); a real robot's map is
+  // occupancy.png.
+  if (p.backend->sim() == nullptr) return true;
+  const SimBackend& sim = *p.backend->sim();
+  const hal::sim::SimWorld& w = sim.world();
   const double wx = w.max_x() - w.min_x(), wy = w.max_y() - w.min_y();
   const double scale = std::min(40.0, 2000.0 / std::max(wx, wy));
   const int margin = 80;  // pixels below the map for the legend
@@ -98,7 +103,7 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
     if (plan.size() >= 2) cv::polylines(img, plan, false, cv::Scalar(200, 40, 200), 1, cv::LINE_AA);
   }
   // The true path, start and goals.
-  const auto& traj = p.plant.trajectory();
+  const auto& traj = sim.plant().trajectory();
   std::vector<cv::Point> line;
   for (const hal::sim::TrajectoryPoint& t : traj) line.push_back(v.px(t.pose.x, t.pose.y));
   if (line.size() >= 2) cv::polylines(img, line, false, cv::Scalar(200, 80, 20), 2, cv::LINE_AA);
@@ -118,7 +123,7 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
       }
     }
   }
-  for (const hal::sim::CollisionEvent& c : p.plant.collision_events()) {
+  for (const hal::sim::CollisionEvent& c : sim.plant().collision_events()) {
     cv::drawMarker(img, v.px(c.x, c.y), cv::Scalar(0, 0, 0), cv::MARKER_TILTED_CROSS, 14, 2);
   }
 
@@ -152,10 +157,10 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
   std::snprintf(text, sizeof text, "%.0f m", bar_m);
   cv::putText(img, text, cv::Point(16 + bar, base + 2), cv::FONT_HERSHEY_SIMPLEX, 0.5,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::snprintf(text, sizeof text,
-                "%s: %.1f m driven, %zu collisions, doors %zu / stairs %zu detected",
-                ws.name.c_str(), p.plant.distance(), static_cast<std::size_t>(p.plant.collisions()),
-                p.door_detections.size(), p.stair_detections.size());
+  std::snprintf(
+      text, sizeof text, "%s: %.1f m driven, %zu collisions, doors %zu / stairs %zu detected",
+      ws.name.c_str(), sim.plant().distance(), static_cast<std::size_t>(sim.plant().collisions()),
+      p.door_detections.size(), p.stair_detections.size());
   cv::putText(img, text, cv::Point(10, base + 46), cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   // The legend in two short lines, so a narrow world's picture still holds it.

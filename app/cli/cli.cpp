@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ctl.hpp"
 #include "drive_test.hpp"
 #include "lidar_cli.hpp"
 #include "map_cli.hpp"
@@ -30,7 +31,8 @@ constexpr const char* kUsage =
     "usage: strider <command> [options]\n"
     "\n"
     "commands:\n"
-    "  run         run a mission (simulated HAL: lockstep on the simulated clock)\n"
+    "  run         run a mission: a simulated world, or the real robot (docs/robot.md)\n"
+    "  ctl         talk to a running robot through its control socket\n"
     "  eval        score a run's detections against a world's ground truth\n"
     "  eval stairs score the RGB-D stair classifier on a dataset (sensitivity, specificity, fps)\n"
     "  dataset stairs  render labelled RGB-D frames of a world's stairs and hard negatives\n"
@@ -182,11 +184,12 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
     return 1;
   }
 
+  const bool real_robot = !mission.has_world;
   Runtime runtime(std::move(mission));
   ErrorText error;
   if (!runtime.init(options.seed, realtime ? RunMode::kRealtime : RunMode::kLockstep, error)) {
     std::fprintf(err, "strider: start-up failed: %s\n", error.text);
-    return 2;
+    return real_robot ? 1 : 2;  // a device that is not there is not a bad file
   }
   if (!quiet) runtime.print_memory_table(out);
   std::fflush(out);
@@ -194,6 +197,11 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   const std::string report = (std::filesystem::path(out_dir) / "report.json").string();
   if (!runtime.write_report(report, options, summary, error)) {
     std::fprintf(err, "strider: %s\n", error.text);
+    return 1;
+  }
+  if (summary.startup_failed) {
+    std::fprintf(err, "strider: start-up failed: %s; the drives were never enabled\n",
+                 summary.failure);
     return 1;
   }
   const std::string map = (std::filesystem::path(out_dir) / "map.png").string();
@@ -306,6 +314,7 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   if (cmd == "eval") return cmd_eval(argc - 2, argv + 2, out, err);
   if (cmd == "dataset") return cmd_dataset(argc - 2, argv + 2, out, err);
   if (cmd == "train") return cmd_train(argc - 2, argv + 2, out, err);
+  if (cmd == "ctl") return cmd_ctl(argc - 2, argv + 2, out, err);
   if (cmd == "drive-test") return cmd_drive_test(argc - 2, argv + 2, out, err, signals);
   if (cmd == "sim-drives") return cmd_sim_drives(argc - 2, argv + 2, out, err, signals);
   if (cmd == "map") return cmd_map(argc - 2, argv + 2, out, err);

@@ -19,6 +19,20 @@ void ImuTask::run(core::TimeNs /*now*/) {
     const core::Status s = imu->read({buffer.data(), buffer.size()}, n);
     if (!s.is_ok() || n == 0) break;
     samples += n;
+    for (std::size_t i = 0; i < n; ++i) {
+      const hal::ImuSample& g = buffer[i];
+      const core::Vec3 w = mount.rotate({g.gyro[0], g.gyro[1], g.gyro[2]});
+      if (yaw.stamp >= 0 && g.stamp > yaw.stamp) {
+        const core::TimeNs dt = g.stamp - yaw.stamp;
+        if (dt <= kMaxGap) {
+          yaw.angle += w.z * core::to_seconds(dt);
+        } else {
+          ++gaps;
+        }
+      }
+      if (g.stamp > yaw.stamp) yaw.stamp = g.stamp;
+    }
+    yaw_out.store(yaw);
     last = buffer[n - 1];
     last_stamp = last.stamp;
     if (n < buffer.size()) break;
@@ -295,6 +309,15 @@ void HealthTask::run(core::TimeNs now) {
     if (stale && reason == nullptr) reason = w.name;
   }
   stop_reason.store(reason, std::memory_order_relaxed);
+  SensorStatus st;
+  st.count = static_cast<std::uint32_t>(std::min(count, SensorStatus::kMax));
+  for (std::size_t i = 0; i < st.count; ++i) {
+    const core::TimeNs last = *watches[i].last_stamp;
+    st.name[i] = watches[i].name;
+    st.age_s[i] = last < 0 ? -1.0 : core::to_seconds(now - last);
+    st.stale[i] = watches[i].stale ? 1 : 0;
+  }
+  status_out.store(st);
 }
 
 void CanTask::run(core::TimeNs now) {
@@ -341,8 +364,27 @@ void DriveTask::integrate_odometry(core::TimeNs now) {
   if (nl == 0 || nr == 0) return;
   l /= nl;
   r /= nr;
+  // The gyro's turn over the same cycle, while its samples are fresh.
+  bool gyro = false;
+  double gyro_turn = 0.0;
+  if (imu_yaw != nullptr) {
+    const ImuTask::Yaw y = imu_yaw->load();
+    gyro = y.stamp >= 0 && last_imu_stamp_ >= 0 && now - y.stamp <= ImuTask::kMaxGap &&
+           y.stamp - last_imu_stamp_ <= 2 * ImuTask::kMaxGap;
+    gyro_turn = y.angle - last_imu_yaw_;
+    if (y.stamp >= 0) {
+      last_imu_yaw_ = y.angle;
+      last_imu_stamp_ = y.stamp;
+    }
+  }
   if (have_wheels_) {
-    const nav::VelocityCommand d = kinematics.forward({l - last_left_, r - last_right_});
+    nav::VelocityCommand d = kinematics.forward({l - last_left_, r - last_right_});
+    if (gyro) {
+      d.angular = gyro_turn;
+      ++odometry_imu_cycles;
+    } else {
+      ++odometry_wheel_cycles;
+    }
     nav::integrate_odometry(odom_, d, 1.0);  // d holds the displacement of this cycle
     odometry_distance += std::fabs(d.linear);
   }
@@ -399,6 +441,11 @@ void DriveTask::run(core::TimeNs now) {
   const std::uint64_t requests = enable_requests_.load(std::memory_order_relaxed);
   in.enable_request = requests != enables_seen_;
   enables_seen_ = requests;
+  const std::uint64_t stops = stop_requests_.load(std::memory_order_relaxed);
+  in.operator_stop = stops != stops_seen_;
+  stops_seen_ = stops;
+  const bool shutting_down = shutdown_.load(std::memory_order_relaxed);
+  if (shutting_down) in.enable_request = false;
 
   const nav::SafetyState before = chain.state();
   const nav::StopCause soft_before = chain.soft_cause();
@@ -431,6 +478,17 @@ void DriveTask::run(core::TimeNs now) {
   }
   // A quick stop takes the wheels out of the limiter's hands: start again from rest.
   if (decision.request == hal::DriveRequest::kQuickStop) limiter.reset();
+  if (shutting_down) {
+    // Decelerate at the limits; done once every wheel is at rest (or after the quick-stop
+    // time, whatever the wheels report).
+    decision.hold = true;
+    if (shutdown_since_ < 0) shutdown_since_ = now;
+    if ((stopped && std::fabs(limiter.output().linear) < 1e-3 &&
+         std::fabs(limiter.output().angular) < 1e-3) ||
+        now - shutdown_since_ > quick_stop_time) {
+      shutdown_done_.store(true, std::memory_order_release);
+    }
+  }
   command = limiter.update(now, decision.hold);
   velocity_out.store(command);
   if (decision.hold || decision.request != hal::DriveRequest::kEnable) ++stopped_cycles;
@@ -444,6 +502,31 @@ void DriveTask::run(core::TimeNs now) {
   // pressed, whatever the CAN side believes.
   if (!motor_enable->write(!estop_on).is_ok()) ++enable_write_failures;
   integrate_odometry(now);
+  publish_status(in.estop, bs);
+}
+
+void DriveTask::publish_status(bool estop_on, hal::CanBusState bus) {
+  const hal::WheelDrives& m = *can->drives;
+  DriveStatus st;
+  st.safety_state = static_cast<std::uint8_t>(chain.state());
+  st.cause = static_cast<std::uint8_t>(chain.cause());
+  st.soft_cause = static_cast<std::uint8_t>(chain.soft_cause());
+  st.estop = estop_on ? 1 : 0;
+  st.bus_state = static_cast<std::uint8_t>(bus);
+  st.axes = static_cast<std::uint8_t>(std::min(m.drive_count(), DriveStatus::kMaxAxes));
+  for (std::size_t i = 0; i < st.axes; ++i) {
+    st.node[i] = m.node_id(i);
+    st.phase[i] = static_cast<std::uint8_t>(m.axis(i).phase);
+  }
+  st.motor_enable = motor_enable->last_written() ? 1 : 0;
+  st.enables = chain.enables();
+  st.refused = chain.enables_refused();
+  st.x = odom_.x;
+  st.y = odom_.y;
+  st.yaw = odom_.yaw;
+  st.linear = command.linear;
+  st.angular = command.angular;
+  status_out.store(st);
 }
 
 void NavTask::run(core::TimeNs now) {

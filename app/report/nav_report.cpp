@@ -1,10 +1,12 @@
 #include "nav_report.hpp"
 
+#include "sim_backend.hpp"
+
 #include <cmath>
 
 namespace strider::app {
 
-TruthGrid truth_grid(const Runtime::Parts& p, double height) {
+TruthGrid truth_grid(const hal::sim::SimWorld& world, const Runtime::Parts& p, double height) {
   const perception::OccupancyMapper& m = p.mapper;
   const perception::OccupancyParams& mp = m.params();
   TruthGrid t;
@@ -20,9 +22,9 @@ TruthGrid truth_grid(const Runtime::Parts& p, double height) {
       const double y = mp.origin_y + (j + 0.5) * mp.resolution;
       const std::size_t k = static_cast<std::size_t>(j) * static_cast<std::size_t>(t.nx) +
                             static_cast<std::size_t>(i);
-      t.inside[k] = x >= p.world.min_x() && x <= p.world.max_x() && y >= p.world.min_y() &&
-                    y <= p.world.max_y();
-      t.occupied[k] = p.world.collides({x, y, 0.0, h, h}, height) ? 1 : 0;
+      t.inside[k] =
+          x >= world.min_x() && x <= world.max_x() && y >= world.min_y() && y <= world.max_y();
+      t.occupied[k] = world.collides({x, y, 0.0, h, h}, height) ? 1 : 0;
     }
   }
   return t;
@@ -87,8 +89,9 @@ MapScore score_map(const perception::OccupancyMapper& map, const TruthGrid& t) {
   return s;
 }
 
-std::vector<bool> truth_reachable(const Runtime::Parts& p, const MissionConfig& config) {
-  const TruthGrid t = truth_grid(p, config.robot.sim.collision_height);
+std::vector<bool> truth_reachable(const hal::sim::SimWorld& world, const Runtime::Parts& p,
+                                  const MissionConfig& config) {
+  const TruthGrid t = truth_grid(world, p, config.robot.sim.collision_height);
   core::Arena arena("truth");
   nav::CostmapParams cp = p.global_costmap.params();
   nav::Costmap map;
@@ -124,7 +127,10 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
   const NavigationConfig& nc = config.params.navigation;
   j.field("planner", nc.planner.use_astar ? "astar" : "dijkstra");
   j.field("step_mode", nav::step_mode_name(nc.dwa.mode));
-  const std::vector<bool> reachable = truth_reachable(p, config);
+  // Ground truth only where there is a simulator: a real robot's goals and map are unscored.
+  const SimBackend* sim = p.backend->sim();
+  const std::vector<bool> reachable =
+      sim != nullptr ? truth_reachable(sim->world(), p, config) : std::vector<bool>();
   const nav::Navigator& nv = p.navigator;
   j.begin_array("goals");
   for (std::size_t i = 0; i < nv.goal_count(); ++i) {
@@ -133,10 +139,14 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
     j.field("x", g.x);
     j.field("y", g.y);
     j.field("outcome", nav::goal_outcome_name(g.outcome));
+    if (g.has_yaw) j.field("yaw", g.yaw);
     if (g.outcome != nav::GoalOutcome::kReached) {
-      j.field("reason", g.outcome == nav::GoalOutcome::kInfeasible ? g.reason : "mission ended");
+      j.field("reason", g.outcome == nav::GoalOutcome::kInfeasible ||
+                                g.outcome == nav::GoalOutcome::kCancelled
+                            ? g.reason
+                            : "mission ended");
     }
-    j.field("truth_reachable", i < reachable.size() && reachable[i]);
+    if (sim != nullptr) j.field("truth_reachable", i < reachable.size() && reachable[i]);
     j.field("planned_length_m", g.planned_length);
     j.field("path_length_m", g.driven);
     const core::TimeNs end = g.ended >= 0 ? g.ended : g.started;
@@ -172,12 +182,14 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
   j.field("duplicate_endpoints", m.duplicates());
   j.field("samples", t.samples);
   j.field("samples_dropped", p.map_feed.dropped.load());
-  const MapScore s = score_map(m, truth_grid(p, m.params().max_height));
-  j.field("completeness", s.completeness);
-  j.field("accuracy", s.accuracy);
-  j.field("occupied_iou", s.occupied_iou);
-  j.field("truth_cells", s.truth_cells);
-  j.field("mapped_cells", s.mapped_cells);
+  if (sim != nullptr) {
+    const MapScore s = score_map(m, truth_grid(sim->world(), p, m.params().max_height));
+    j.field("completeness", s.completeness);
+    j.field("accuracy", s.accuracy);
+    j.field("occupied_iou", s.occupied_iou);
+    j.field("truth_cells", s.truth_cells);
+    j.field("mapped_cells", s.mapped_cells);
+  }
   j.end_object();
   j.end_object();
 }

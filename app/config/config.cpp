@@ -484,6 +484,19 @@ RobotConfig read_robot(const std::string& file) {
     rc.safety.quick_stop_time = sf.number("quick_stop_time", 0.05, 10.0);
     sf.finish();
   }
+  if (r.has("control")) {
+    Reader c = r.child("control");
+    rc.control.socket = optional_string(c, "socket");
+    if (!rc.control.socket.empty() && rc.control.socket.size() >= 100) {
+      c.fail("socket", "expected a path shorter than 100 characters (sun_path), got '" +
+                           rc.control.socket + "'");
+    }
+    rc.control.group = optional_string(c, "group");
+    rc.control.startup_timeout = c.number_or("startup_timeout", 10.0, 0.5, 600.0);
+    c.finish();
+  } else {
+    r.mark("control");
+  }
   r.finish();
   return rc;
 }
@@ -1093,8 +1106,34 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
   mc.name = m.string("name");
   const std::string robot = resolve(path, m.string("robot"));
   const std::string params = resolve(path, m.string("parameters"));
-  const std::string world_key = resolve(path, m.string("world"));
+  const std::string world_key =
+      m.has("world") ? resolve(path, m.string("world")) : (m.mark("world"), std::string());
   const std::string world = world_override.empty() ? world_key : world_override;
+  mc.has_world = !world.empty();
+  // The real robot: where it starts in its map frame, and the area its maps cover.
+  if (m.has("start")) {
+    if (mc.has_world) m.fail("start", "expected no start with a world (the world's robot.start)");
+    const auto st = m.numbers<3>("start", -1e4, 1e4);
+    mc.start = {st[0], st[1], st[2]};
+  } else {
+    m.mark("start");
+    mc.start = {0.0, 0.0, 0.0};
+  }
+  if (m.has("area")) {
+    if (mc.has_world) m.fail("area", "expected no area with a world (the world's extent is used)");
+    const auto a = m.numbers<4>("area", -1e4, 1e4);
+    if (a[2] - a[0] < 2.0 || a[3] - a[1] < 2.0 || (a[2] - a[0]) * (a[3] - a[1]) > 250000.0) {
+      m.fail("area",
+             "expected [min_x, min_y, max_x, max_y] at least 2 m each way, at most "
+             "250000 m^2");
+    }
+    if (mc.start.x <= a[0] || mc.start.x >= a[2] || mc.start.y <= a[1] || mc.start.y >= a[3]) {
+      m.fail("area", "expected the start inside the area");
+    }
+    for (int i = 0; i < 4; ++i) mc.area[i] = a[static_cast<std::size_t>(i)];
+  } else {
+    m.mark("area");
+  }
   mc.duration_s = m.number("duration", 0.01, 1e6);
   mc.seed =
       static_cast<std::uint64_t>(m.integer("seed", 0, std::numeric_limits<std::int64_t>::max()));
@@ -1131,6 +1170,22 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
        [&](Reader& r, std::size_t) { mc.faults.push_back(read_fault(r, mc.robot)); });
   m.finish();
   mc.params = read_params(params);
+  if (!mc.has_world) {
+    // The real robot: goals from the mission (none is fine: `strider ctl goal`), no route.
+    if (mc.navigate != MissionConfig::Navigate::kGoals) {
+      throw ConfigError(path +
+                        ": mission.navigate: expected goals on a robot without a world "
+                        "(a route is a world's)");
+    }
+    if (!mc.faults.empty()) {
+      throw ConfigError(path +
+                        ": mission.faults: expected none on a robot without a world "
+                        "(faults are injected into simulated devices)");
+    }
+    mc.world.goals = goals;
+    mc.world.start = mc.start;
+    return mc;
+  }
   mc.world = read_world(world);
   if (own_goals) mc.world.goals = goals;
   if (mc.navigate == MissionConfig::Navigate::kGoals && mc.world.goals.empty()) {

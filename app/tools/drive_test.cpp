@@ -12,7 +12,9 @@
 
 #include "drive_report.hpp"
 #include "drive_setup.hpp"
+#include "drive_stack.hpp"
 #include "json_writer.hpp"
+#include "linux_backend.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/scheduler.hpp"
 #include "strider/hal/linux/gpiod_lines.hpp"
@@ -118,25 +120,12 @@ struct ProfileTask {
   }
 };
 
-hal::linux_backend::GpiodLineConfig line_config(const GpioLineConfig& g) {
-  hal::linux_backend::GpiodLineConfig c;
-  c.chip = g.chip.c_str();
-  c.line_name = g.line_name.c_str();
-  c.offset = g.line;
-  c.active_low = g.active_low;
-  return c;
-}
-
 // Everything drive-test owns, built in place once.
 struct Bench {
   core::Arena arena{"drive-test"};
   hal::linux_backend::LinuxClock clock;
-  hal::linux_backend::SocketCanBus can;
+  LinuxDriveDevices devices;  // the Linux backend's CAN interface and lines
   DriveMasters masters;
-  std::optional<hal::linux_backend::GpiodInput> estop_gpiod;
-  std::optional<hal::sim::SimGpioInput> estop_sim;
-  std::optional<hal::linux_backend::GpiodOutput> enable_gpiod;
-  hal::sim::SimGpioOutput enable_sim;
   EventLog events;
   EstopTask estop_task;
   CanTask can_task;
@@ -164,7 +153,7 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   // the stamps here monotonic.
   j.field("realtime_minus_monotonic_ns", static_cast<std::int64_t>(clock_offset));
   j.field("start_monotonic_ns", static_cast<std::int64_t>(t0));
-  const hal::linux_backend::SocketCanCounters c = b.can.detailed();
+  const hal::linux_backend::SocketCanCounters c = b.devices.can().detailed();
   j.begin_object("socketcan");
   j.field("rx_frames", c.rx_frames);
   j.field("tx_frames", c.tx_frames);
@@ -203,8 +192,8 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   j.field("estop_presses", b.estop_task.presses.load());
   j.field("estop_read_failures", b.estop_task.read_failures);
   j.field("estop_edge_hook", b.estop_task.hooked);
-  j.field("estop_thread_realtime", b.estop_gpiod && b.estop_gpiod->realtime());
-  j.field("can_thread_realtime", b.can.realtime());
+  j.field("estop_thread_realtime", b.devices.estop_realtime());
+  j.field("can_thread_realtime", b.devices.can().realtime());
   j.field("motor_enable_readback_running", b.readback_running);
   j.field("motor_enable_readback_after", b.readback_after);
   j.field("odometry_distance_m", d.odometry_distance);
@@ -289,79 +278,21 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
     std::fprintf(err, "strider drive-test: event log allocation failed\n");
     return 1;
   }
-  const DriveLayout layout = drive_layout(rc);
-  b.can_task.drives = init_drive_master(b.masters, b.can, rc, layout, error);
-  if (b.can_task.drives == nullptr) {
+  // The same devices and wiring as a mission on the real robot: the lines, the drive stack
+  // (master, e-stop, CAN and drive tasks), then the CAN interface with the master's filters.
+  if (!b.devices.open_lines(b.arena, rc, b.clock, err, error)) {
     std::fprintf(err, "strider drive-test: %s\n", error.text);
     return 1;
   }
-  hal::CanFilter filters[16];
-  const std::size_t nf = b.can_task.drives->receive_filters(filters);
-  hal::linux_backend::SocketCanConfig cc;
-  cc.interface_name = rc.can.interface_name.c_str();
-  cc.filters = {filters, nf};
-  cc.rx_capacity = rc.can.rx_queue;
-  // I/O threads above the rate groups (fast 80, control 70): the e-stop's edge thread highest.
-  cc.rt_priority = 75;
-  const core::Status cs = b.can.open(b.arena, cc);
-  if (!cs.is_ok()) {
-    std::fprintf(err, "strider drive-test: CAN interface %s: %s\n", cc.interface_name,
-                 cs.message());
-    return 1;
-  }
-  b.can_task.bus = &b.can;
-  b.can_task.events = &b.events;
-
-  hal::GpioInput* estop = nullptr;
-  if (rc.estop.backend == "gpiod") {
-    b.estop_gpiod.emplace();
-    hal::linux_backend::GpiodLineConfig lc = line_config(rc.estop);
-    lc.rt_priority = 90;
-    const core::Status s =
-        b.estop_gpiod->open(b.arena, lc, core::from_seconds(rc.estop.debounce_s), 64);
-    if (!s.is_ok()) {
-      std::fprintf(err, "strider drive-test: e-stop line %s:%u: %s\n", rc.estop.chip.c_str(),
-                   rc.estop.line, s.message());
-      return 1;
-    }
-    estop = &*b.estop_gpiod;
-  } else {
-    std::fprintf(err,
-                 "strider drive-test: warning: the e-stop is simulated (backend sim): no "
-                 "button stops this bench\n");
-    b.estop_sim.emplace(b.clock, false);
-    if (!b.estop_sim->init(b.arena, 64)) return 1;
-    estop = &*b.estop_sim;
-  }
-  hal::GpioOutput* enable = &b.enable_sim;
-  if (rc.motor_enable.backend == "gpiod") {
-    b.enable_gpiod.emplace();
-    const core::Status s = b.enable_gpiod->open(line_config(rc.motor_enable), false);
-    if (!s.is_ok()) {
-      std::fprintf(err, "strider drive-test: motor-enable line %s:%u: %s\n",
-                   rc.motor_enable.chip.c_str(), rc.motor_enable.line, s.message());
-      return 1;
-    }
-    enable = &*b.enable_gpiod;
-  }
-  b.estop_task.input = estop;
-  b.estop_task.drives = b.can_task.drives;
-  b.estop_task.events = &b.events;
-  b.estop_task.clock = &b.clock;
-  b.estop_task.attach_hook();
-
   b.drive_task.emplace(rc.base.limits);
   DriveTask& d = *b.drive_task;
-  d.kinematics = {rc.base.wheel_radius, rc.base.track_width * rc.base.skid_multiplier,
-                  1.2 * rc.base.limits.max_linear / rc.base.wheel_radius};
-  std::copy(layout.left, layout.left + layout.count, d.left);
-  d.can = &b.can_task;
-  d.estop = &b.estop_task;
-  d.motor_enable = enable;
-  d.events = &b.events;
-  d.slip_limit = rc.safety.control_slip_limit;
-  d.quick_stop_time = core::from_seconds(rc.safety.quick_stop_time);
-  d.control_slips = &b.scheduler.group_slips(kControl);
+  if (!wire_drive_stack(rc, b.devices.can(), *b.devices.estop(), *b.devices.motor_enable(), b.clock,
+                        b.scheduler, {b.estop_task, b.can_task, d, b.masters, b.events}, error) ||
+      !b.devices.open_can(b.arena, rc, *b.can_task.drives, error)) {
+    std::fprintf(err, "strider drive-test: %s\n", error.text);
+    return 1;
+  }
+  const DriveLayout layout = drive_layout(rc);
   b.profile.drive = &d;
   b.profile.speed = speed;
   b.profile.period = core::from_seconds(period);
@@ -390,7 +321,7 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   const core::TimeNs offset = realtime_minus_monotonic();
   const core::TimeNs t0 = b.clock.now();
   std::fprintf(out, "strider drive-test: %s on %s, %zu %s axes; running\n", robot_file.c_str(),
-               cc.interface_name, layout.count, b.can_task.drives->protocol());
+               rc.can.interface_name.c_str(), layout.count, b.can_task.drives->protocol());
   std::fflush(out);
   b.arena.seal();
   b.scheduler.release(b.clock);
@@ -400,15 +331,11 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   }
   b.scheduler.stop();
   // The motor-enable line as the kernel has it, while the run held it and after releasing it.
-  int readback_running = -1, readback_after = -1;
-  bool level = false;
-  if (b.enable_gpiod && b.enable_gpiod->read_back(level).is_ok()) readback_running = level ? 1 : 0;
+  b.readback_running = b.devices.read_back_enable();
   // Leave the drives without torque and quiet.
   b.can_task.drives->release();
-  (void)enable->write(false);
-  if (b.enable_gpiod && b.enable_gpiod->read_back(level).is_ok()) readback_after = level ? 1 : 0;
-  b.readback_running = readback_running;
-  b.readback_after = readback_after;
+  (void)b.devices.motor_enable()->write(false);
+  b.readback_after = b.devices.read_back_enable();
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   const std::string path = out_dir + "/drive_report.json";
@@ -416,7 +343,7 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
   std::fprintf(out,
                "strider drive-test: %" PRIu64 " e-stop presses, %" PRIu64 " enables; report %s\n",
                b.estop_task.presses.load(), d.chain.enables(), path.c_str());
-  b.can.close();
+  b.devices.close();
   return 0;
 }
 

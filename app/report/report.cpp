@@ -8,6 +8,7 @@
 #include "json_writer.hpp"
 #include "nav_report.hpp"
 #include "runtime_parts.hpp"
+#include "sim_backend.hpp"
 #include "strider/core/log.hpp"
 #include "version.hpp"
 
@@ -34,6 +35,8 @@ const char* surface_name(hal::sim::Surface k) {
 }
 
 using Parts = Runtime::Parts;
+const core::FixedVector<hal::sim::CollisionEvent> kNoCollisions;
+const core::FixedVector<hal::sim::TrajectoryPoint> kNoTrajectory;
 
 double seconds(const Parts& p, core::TimeNs t) {
   return core::to_seconds(t - p.mission_t0);
@@ -55,7 +58,11 @@ const EventRecord* first_event(const EventLog& log, EventKind kind, core::TimeNs
 
 void write_faults(JsonWriter& j, const Parts& p) {
   j.begin_array("faults");
-  for (const FaultRecord& r : p.faults.records()) {
+  if (p.backend->sim() == nullptr) {  // faults are injected into simulated devices only
+    j.end_array();
+    return;
+  }
+  for (const FaultRecord& r : p.backend->sim()->faults().records()) {
     const FaultConfig& f = r.config;
     j.begin_object();
     j.field("kind", fault_name(f.kind));
@@ -165,9 +172,9 @@ void write_drive(JsonWriter& j, const Parts& p) {
   j.begin_object("can");
   j.field("protocol", m.protocol());
   j.field("bus_off_events", p.can_task.bus_off_events);
-  j.field("rx_overruns", p.can->counters().rx_overruns);
-  j.field("tx_dropped", p.can->counters().tx_dropped);
-  j.field("frames_on_bus", p.can_net->frames_delivered());
+  j.field("rx_overruns", p.dev().can->counters().rx_overruns);
+  j.field("tx_dropped", p.dev().can->counters().tx_dropped);
+  if (p.backend->sim() != nullptr) j.field("frames_on_bus", p.backend->sim()->frames_on_bus());
   write_protocol_counters(j, p.masters, m);
   j.begin_array("drives");
   for (std::size_t i = 0; i < m.drive_count(); ++i) {
@@ -195,7 +202,9 @@ void write_drive(JsonWriter& j, const Parts& p) {
   j.field("estop_presses", p.estop_task.presses.load());
   j.field("estop_read_failures", p.estop_task.read_failures);
   j.field("drive_stopped_cycles", d.stopped_cycles);
-  j.field("motor_enable", p.motor_enable.last_written());
+  j.field("motor_enable", p.dev().motor_enable->last_written());
+  j.field("odometry_imu_cycles", d.odometry_imu_cycles);
+  j.field("odometry_wheel_cycles", d.odometry_wheel_cycles);
   j.field("pose_jumps", p.nav_task.pose_jumps);
   j.field("odometry_updates", d.odometry.updates());
   j.field("odometry_distance_m", d.odometry_distance);
@@ -357,49 +366,61 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.field("name", config_.name);
   j.field("file", config_.file);
   j.field("seed", options.seed);
-  const hal::sim::SimPlant& plant = p.plant;
-  const auto& traj = plant.trajectory();
+  j.field("backend", p.backend->name());
+  const SimBackend* sim = p.backend->sim();
+  // Goals reached: by the true trajectory in simulation (scoring), by the navigator's own
+  // judgement on real devices.
   std::size_t goals_reached = 0;
-  for (const auto& g : config_.world.goals) {
-    for (const hal::sim::TrajectoryPoint& t : traj) {
-      if (std::hypot(t.pose.x - g[0], t.pose.y - g[1]) <= kGoalTolerance) {
-        ++goals_reached;
-        break;
+  if (sim != nullptr) {
+    for (const auto& g : config_.world.goals) {
+      for (const hal::sim::TrajectoryPoint& t : sim->plant().trajectory()) {
+        if (std::hypot(t.pose.x - g[0], t.pose.y - g[1]) <= kGoalTolerance) {
+          ++goals_reached;
+          break;
+        }
       }
+    }
+  } else if (p.goals_mode) {
+    for (std::size_t i = 0; i < p.navigator.goal_count(); ++i) {
+      if (p.navigator.goal(i).outcome == nav::GoalOutcome::kReached) ++goals_reached;
     }
   }
   j.field("completed", summary.route_done && !summary.stopped_early);
   j.field("stopped_by_signal", summary.stopped_early);
   j.field("duration_s", summary.sim_time_s);
   j.field("requested_duration_s", options.duration_s);
-  j.field("distance_m", plant.distance());
+  j.field("distance_m", sim != nullptr ? sim->plant().distance() : p.drive_task->odometry_distance);
   j.field("route_length_m", p.nav_task.follower.route_length());
   j.field("route_progress", p.nav_task.follower.progress());
-  j.field("collisions", plant.collisions());
+  j.field("collisions", sim != nullptr ? sim->plant().collisions() : 0);
   j.field("goals_reached", goals_reached);
-  j.field("goals_total", config_.world.goals.size());
+  j.field("goals_total", p.goals_mode ? p.navigator.goal_count() : config_.world.goals.size());
+  if (summary.startup_failed) j.field("startup_failure", summary.failure);
   j.end_object();
   j.begin_object("robot");
   j.field("name", config_.robot.name);
   j.field("file", config_.robot.file);
   j.end_object();
   const hal::sim::WorldSpec& ws = config_.world.spec;
-  j.begin_object("world");
-  j.field("name", ws.name);
-  j.field("file", config_.world.file);
-  j.field("walls", ws.walls.size());
-  j.field("doors", ws.doors.size());
-  j.field("recesses", ws.recesses.size());
-  j.field("stairs", ws.stairs.size());
-  j.field("boxes", ws.boxes.size());
-  j.field("solids", p.world.solid_count());
-  j.end_object();
+  if (sim != nullptr) {
+    j.begin_object("world");
+    j.field("name", ws.name);
+    j.field("file", config_.world.file);
+    j.field("walls", ws.walls.size());
+    j.field("doors", ws.doors.size());
+    j.field("recesses", ws.recesses.size());
+    j.field("stairs", ws.stairs.size());
+    j.field("boxes", ws.boxes.size());
+    j.field("solids", sim->world().solid_count());
+    j.end_object();
+  }
   j.field("wall_time_s", summary.wall_time_s);
   j.field("realtime_factor", summary.realtime_factor);
 
   const Scheduler& s = p.scheduler;
   j.begin_object("scheduler");
   j.field("mode", p.realtime ? "realtime" : "lockstep");
+  j.field("backend", p.backend->name());
   j.field("base_tick_us", core::to_us(s.base_tick()));
   j.field("ticks", summary.ticks);
   j.begin_array("groups");
@@ -465,7 +486,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.field("scan_no_pose", p.scan_task.no_pose);
   j.field("scan_invalid_returns", p.scan_task.projector.invalid_returns());
   j.field("scan_read_errors", p.scan_task.read_errors);
-  if (p.lidar) {
+  if (p.lidar_task.device != nullptr) {
     j.begin_object("spinning_lidar");
     j.field("batches", p.lidar_task.batches);
     j.field("sweeps", p.lidar_task.sweeps);
@@ -477,7 +498,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.field("no_pose", p.lidar_task.no_pose);
     j.end_object();
   }
-  if (p.rgbd) {
+  if (p.camera_task.camera != nullptr) {
     j.begin_object("rgbd");
     j.field("frames", p.camera_task.frames);
     j.field("last_nearest_center_m", static_cast<double>(p.camera_task.last.nearest_center_m));
@@ -488,7 +509,8 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.field("samples", p.imu_task.samples);
   j.field("overflows", p.imu_task.overflows);
   j.end_object();
-  if (p.wire.active()) p.wire.write_report(j);  // the Linux drivers' own counters
+  j.field("imu_gaps", p.imu_task.gaps);
+  p.backend->write_report(j);  // the Linux drivers' own counters (wire or real devices)
   j.begin_object("stale_checks");
   for (std::size_t i = 0; i < p.health_task.count; ++i) {
     j.field(p.health_task.watches[i].name, p.health_task.watches[i].stale_checks);
@@ -503,7 +525,8 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   write_events(j, p);
 
   j.begin_array("collisions");
-  for (const hal::sim::CollisionEvent& c : plant.collision_events()) {
+  for (const hal::sim::CollisionEvent& c :
+       sim != nullptr ? sim->plant().collision_events() : kNoCollisions) {
     j.begin_object();
     j.field("t", core::to_seconds(c.at - p.mission_t0));
     j.field("x", c.x);
@@ -539,9 +562,11 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   }
   j.end_object();
 
-  j.field("trajectory_dropped", plant.trajectory_dropped());
+  // The true trajectory (simulation only: scoring).
+  j.field("trajectory_dropped", sim != nullptr ? sim->plant().trajectory_dropped() : 0);
   j.begin_array("trajectory");
-  for (const hal::sim::TrajectoryPoint& t : traj) {
+  for (const hal::sim::TrajectoryPoint& t :
+       sim != nullptr ? sim->plant().trajectory() : kNoTrajectory) {
     const double v[3] = {t.pose.x, t.pose.y, t.pose.yaw};
     j.numbers(v, 3);
   }

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "control.hpp"
 #include "event_log.hpp"
 #include "planning.hpp"
 #include "stair_task.hpp"
@@ -51,12 +52,22 @@ struct PoseInput {
 };
 
 struct ImuTask {
+  // The gyro's rate about the robot's z axis, integrated: the odometry's heading.
+  struct Yaw {
+    double angle = 0.0;  // rad since start
+    core::TimeNs stamp = -1;
+  };
+  static constexpr core::TimeNs kMaxGap = 100'000'000;  // longer gaps are not integrated
   hal::Imu* imu = nullptr;
+  core::Pose3 mount{};  // robot from IMU
   core::FixedVector<hal::ImuSample> buffer;
   hal::ImuSample last{};
   core::TimeNs last_stamp = -1;
   std::uint64_t samples = 0;
   std::uint64_t overflows = 0;  // the buffer filled: more samples were pending than expected
+  std::uint64_t gaps = 0;       // sample gaps longer than kMaxGap (not integrated)
+  core::SeqLock<Yaw> yaw_out;
+  Yaw yaw{};
 
   [[nodiscard]] bool init(core::Arena& arena, hal::Imu& device, double rate_hz,
                           core::TimeNs period);
@@ -242,6 +253,7 @@ struct HealthTask {
   core::TimeNs first_run = -1;  // sensors get max_age from here to deliver their first data
   EventLog* events = nullptr;
   std::atomic<const char*> stop_reason{nullptr};  // the first stale sensor, or none
+  core::SeqLock<SensorStatus> status_out;         // for `strider ctl status`
 
   void watch(const char* name, const core::TimeNs* last_stamp, core::TimeNs max_age) {
     if (count < kMaxWatches) watches[count++] = Watch{name, last_stamp, max_age, 0, false};
@@ -295,6 +307,9 @@ struct DriveTask {
   const HealthTask* health = nullptr;
   hal::GpioOutput* motor_enable = nullptr;
   EventLog* events = nullptr;
+  // The IMU's integrated yaw: the odometry turns by it while it is fresh (skid-steer wheels
+  // slip sideways in every turn, the gyro does not); nullptr or stale: the wheels' own turn.
+  const core::SeqLock<ImuTask::Yaw>* imu_yaw = nullptr;
   // The control group's slip counter (the scheduler's), and how many slips within the last
   // second stop the robot.
   const std::atomic<std::uint64_t>* control_slips = nullptr;
@@ -310,15 +325,33 @@ struct DriveTask {
   bool enable_at_start = true;
   WheelOdometry odometry;
   double odometry_distance = 0.0;                    // m travelled by the wheels
+  core::SeqLock<DriveStatus> status_out;             // for `strider ctl status`
   core::SeqLock<nav::VelocityCommand> velocity_out;  // the limiter's output, for the planner
 
   // An explicit enable (operator, mission step): taken on the next cycle. Any thread.
   void request_enable() { enable_requests_.fetch_add(1, std::memory_order_relaxed); }
+  // An operator's stop: a latched safe stop (quick stop), left only by a new enable.
+  void request_stop() { stop_requests_.fetch_add(1, std::memory_order_relaxed); }
+  // Shutdown: hold (decelerate at the limits) until every wheel is at rest, then report done.
+  void request_shutdown() { shutdown_.store(true, std::memory_order_relaxed); }
+  [[nodiscard]] bool shutdown_done() const {
+    return shutdown_done_.load(std::memory_order_acquire);
+  }
+  std::uint64_t odometry_imu_cycles = 0;    // cycles whose turn came from the gyro
+  std::uint64_t odometry_wheel_cycles = 0;  // cycles whose turn came from the wheels
   void run(core::TimeNs now);
 
  private:
   void integrate_odometry(core::TimeNs now);
+  void publish_status(bool estop_on, hal::CanBusState bus);
   std::atomic<std::uint64_t> enable_requests_{0};
+  std::atomic<std::uint64_t> stop_requests_{0};
+  std::uint64_t stops_seen_ = 0;
+  std::atomic<bool> shutdown_{false};
+  std::atomic<bool> shutdown_done_{false};
+  core::TimeNs shutdown_since_ = -1;
+  double last_imu_yaw_ = 0.0;
+  core::TimeNs last_imu_stamp_ = -1;
   std::uint64_t enables_seen_ = 0;
   std::uint64_t presses_seen_ = 0;
   core::TimeNs safe_stop_since_ = -1;

@@ -205,6 +205,19 @@ void PlanningTask::run_navigation(core::TimeNs now) {
   if (slowed && last_run_ >= 0) backpressure_time += now - last_run_;
   last_run_ = now;
 
+  // The operator's requests: a goal joins the queue, a cancel ends every goal.
+  GoalRequest rq;
+  while (requests != nullptr && requests->try_pop(rq)) {
+    if (rq.cancel != 0) {
+      const std::size_t n = navigator->cancel(now);
+      if (events != nullptr) events->record(now, EventKind::kGoalsCancelled, "", n);
+    } else if (!navigator->add_goal(rq.x, rq.y, rq.yaw)) {
+      ++goals_refused;
+      if (events != nullptr) events->record(now, EventKind::kGoalRefused, "goal list full");
+    } else if (events != nullptr) {
+      events->record(now, EventKind::kGoalAdded, "", navigator->goal_count() - 1);
+    }
+  }
   const std::uint64_t recoveries_before = navigator->recoveries();
   const nav::NavOutput o =
       navigator->update(now, pose_.pose, velocity->load(), *local, global_changed_,
@@ -220,11 +233,22 @@ void PlanningTask::run_navigation(core::TimeNs now) {
       if (events != nullptr) events->record(now, EventKind::kGoalReached, "", i);
     } else if (g.outcome == nav::GoalOutcome::kInfeasible) {
       if (events != nullptr) events->record(now, EventKind::kGoalInfeasible, g.reason, i);
-    } else {
+    } else if (g.outcome != nav::GoalOutcome::kCancelled) {
       break;
     }
     goals_settled.store(i + 1, std::memory_order_relaxed);
   }
+  GoalStatus gs;
+  gs.total = static_cast<std::uint32_t>(navigator->goal_count());
+  gs.settled = static_cast<std::uint32_t>(goals_settled.load(std::memory_order_relaxed));
+  gs.refused = goals_refused;
+  gs.current = static_cast<std::uint32_t>(navigator->current());
+  gs.active = navigator->done() ? 0 : 1;
+  if (!navigator->done()) {
+    gs.x = navigator->goal(navigator->current()).x;
+    gs.y = navigator->goal(navigator->current()).y;
+  }
+  goal_out.store(gs);
   out.store(PlanCommand{o.command, now, static_cast<std::uint8_t>(o.stop || !o.active ? 1 : 0)});
   done.store(navigator->done(), std::memory_order_release);
 }

@@ -37,6 +37,10 @@ enum class EventKind : std::uint8_t {
   kRecovery,        // subject: the behaviour
   kSlowedDown,      // value: queued chunks; the robot slows for perception
   kSpeedRestored,   // perception caught up
+  kGoalAdded,       // value: goal index (an operator's goal)
+  kGoalRefused,     // subject: why
+  kGoalsCancelled,  // value: how many goals the operator's cancel ended
+  kShutdown,        // SIGINT / SIGTERM: decelerating, then the drives are disabled
 };
 
 // The report's name of an event kind.
@@ -92,6 +96,14 @@ inline const char* event_name(EventKind k) {
       return "slowed_for_perception";
     case EventKind::kSpeedRestored:
       return "speed_restored";
+    case EventKind::kGoalAdded:
+      return "goal_added";
+    case EventKind::kGoalRefused:
+      return "goal_refused";
+    case EventKind::kGoalsCancelled:
+      return "goals_cancelled";
+    case EventKind::kShutdown:
+      return "shutdown";
   }
   return "?";
 }

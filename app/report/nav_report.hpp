@@ -7,6 +7,7 @@
 
 #include "json_writer.hpp"
 #include "runtime_parts.hpp"
+#include "strider/hal/sim/sim_world.hpp"
 
 namespace strider::app {
 
@@ -17,7 +18,7 @@ struct TruthGrid {
   std::vector<std::uint8_t> occupied;
   std::vector<std::uint8_t> inside;  // within the world's extent
 };
-TruthGrid truth_grid(const Runtime::Parts& p, double height);
+TruthGrid truth_grid(const hal::sim::SimWorld& world, const Runtime::Parts& p, double height);
 
 struct MapScore {
   double completeness = 0.0;  // observable true cells that the map decided
@@ -31,7 +32,8 @@ MapScore score_map(const perception::OccupancyMapper& map, const TruthGrid& trut
 
 // Whether each goal can be reached from the start on the true map (the footprint's inscribed
 // radius around every solid the robot collides with).
-std::vector<bool> truth_reachable(const Runtime::Parts& p, const MissionConfig& config);
+std::vector<bool> truth_reachable(const hal::sim::SimWorld& world, const Runtime::Parts& p,
+                                  const MissionConfig& config);
 
 void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfig& config);
 

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "control.hpp"
 #include "event_log.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/fixed_vector.hpp"
@@ -104,6 +105,10 @@ struct PlanningTask {
   core::FixedVector<std::uint8_t> prior;
   core::SeqLock<PlanCommand> out;
   std::atomic<bool> done{false};  // every goal settled (reached or infeasible)
+  // The operator's goals and cancels (strider ctl), taken at the start of each cycle.
+  core::SpscRing<GoalRequest>* requests = nullptr;
+  std::uint32_t goals_refused = 0;  // the navigator's goal list was full
+  core::SeqLock<GoalStatus> goal_out;
 
   // Counters for the report.
   std::uint64_t samples = 0;
