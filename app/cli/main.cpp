@@ -2,6 +2,9 @@
 #include <cstdio>
 
 #include "strider/app/cli.hpp"
+#if STRIDER_ALLOC_COUNTER
+#include "strider/core/alloc_counter.hpp"
+#endif
 
 namespace {
 // Signal handlers can only touch flags; these two are the program's only globals.
@@ -17,6 +20,12 @@ int main(int argc, char** argv) {
   sa.sa_handler = [](int) { g_stop_request = 1; };
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+#if STRIDER_ALLOC_COUNTER
+  const strider::app::CliSignals signals{&g_stats_request, &g_stop_request,
+                                         &strider::core::g_count_allocations,
+                                         &strider::core::g_allocations};
+#else
   const strider::app::CliSignals signals{&g_stats_request, &g_stop_request};
+#endif
   return strider::app::cli_main(argc, argv, stdout, stderr, signals);
 }

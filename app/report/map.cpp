@@ -2,13 +2,13 @@
 // door openings and stair flights, the true path, start, goals, collisions, detections and a
 // scale bar.
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "image_file.hpp"
 #include "runtime_parts.hpp"
 #include "sim_backend.hpp"
 
@@ -172,13 +172,9 @@ bool Runtime::write_map(const std::string& path, ErrorText& error) const {
               "(magenta: camera)",
               cv::Point(10, base + 24), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1,
               cv::LINE_AA);
-  try {
-    if (!cv::imwrite(path, img)) {
-      error.set("cannot write %s", path.c_str());
-      return false;
-    }
-  } catch (const cv::Exception& e) {
-    error.set("cannot write %s: %s", path.c_str(), e.what());
+  std::string why;
+  if (!write_image(path, img.data, img.cols, img.rows, 3, img.step, why)) {
+    error.set("cannot write %s: %s", path.c_str(), why.c_str());
     return false;
   }
   return true;

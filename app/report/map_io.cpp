@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include "image_file.hpp"
 
 namespace strider::app {
 
@@ -31,14 +31,12 @@ bool write_map_server(const perception::OccupancyMapper& map, const std::string&
   const std::string pgm = dir + "/" + base + ".pgm";
   const std::string png = dir + "/" + base + ".png";
   const std::string yaml = dir + "/" + base + ".yaml";
-  try {
-    if (!cv::imwrite(pgm, img) || !cv::imwrite(png, img)) {
-      error.set("cannot write %s", pgm.c_str());
+  for (const std::string& file : {pgm, png}) {
+    std::string why;
+    if (!write_image(file, img.data, img.cols, img.rows, 1, img.step, why)) {
+      error.set("cannot write %s: %s", file.c_str(), why.c_str());
       return false;
     }
-  } catch (const cv::Exception& e) {
-    error.set("cannot write %s: %s", pgm.c_str(), e.what());
-    return false;
   }
   std::FILE* f = std::fopen(yaml.c_str(), "w");
   if (f == nullptr) {
@@ -102,17 +100,20 @@ bool load_map_server(const std::string& yaml_path, LoadedMap& out, ErrorText& er
   }
   std::filesystem::path image = y["image"].Scalar();
   if (image.is_relative()) image = std::filesystem::path(yaml_path).parent_path() / image;
-  const cv::Mat img = cv::imread(image.string(), cv::IMREAD_GRAYSCALE);
-  if (img.empty()) {
-    error.set("%s: image: cannot read %s", yaml_path.c_str(), image.string().c_str());
+  Image8 img;
+  std::string why;
+  if (!read_grey_image(image.string(), img, why)) {
+    error.set("%s: image: cannot read %s: %s", yaml_path.c_str(), image.string().c_str(),
+              why.c_str());
     return false;
   }
-  out.nx = img.cols;
-  out.ny = img.rows;
+  out.nx = img.width;
+  out.ny = img.height;
   out.cells.assign(static_cast<std::size_t>(out.nx) * static_cast<std::size_t>(out.ny),
                    perception::kMapUnknown);
-  for (int r = 0; r < img.rows; ++r) {
-    const auto* row = img.ptr<std::uint8_t>(r);
+  for (int r = 0; r < img.height; ++r) {
+    const std::uint8_t* row =
+        img.pixels.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(img.width);
     const int j = out.ny - 1 - r;
     for (int i = 0; i < out.nx; ++i) {
       const double v = row[i] / 255.0;

@@ -467,6 +467,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   std::uint64_t refused = 0;
   for (const core::Arena* a : p.arenas) refused += a->refused();
   j.field("refused_after_start", refused);
+  j.field("heap_allocations_after_start", summary.steady_allocations);
   j.end_object();
 
   write_stream(j, p);

@@ -688,19 +688,21 @@ bool Runtime::devices_up(char* why, std::size_t size) const {
   const Parts& p = *parts_;
   bool up = true;
   std::size_t len = 0;
-  auto say = [&](const char* fmt, auto... args) {
+  auto say = [&](const char* piece) {
     up = false;
     if (why == nullptr || len + 1 >= size) return;
-    const int n = std::snprintf(why + len, size - len, fmt, args...);
+    const int n = std::snprintf(why + len, size - len, "%s%s", len > 0 ? "; " : "", piece);
     if (n > 0) len = std::min(size - 1, len + static_cast<std::size_t>(n));
   };
   char detail[256];
+  char piece[512];
   for (std::size_t i = 0; i < p.health_task.count; ++i) {
     const HealthTask::Watch& w = p.health_task.watches[i];
     if (*w.last_stamp >= 0) continue;
     p.backend->describe(w.name, detail, sizeof detail);
-    say("%s%s sent nothing within %.1f s (%s)", len > 0 ? "; " : "", w.name,
-        config_.robot.control.startup_timeout, detail);
+    std::snprintf(piece, sizeof piece, "%s sent nothing within %.1f s (%s)", w.name,
+                  config_.robot.control.startup_timeout, detail);
+    say(piece);
   }
   const hal::WheelDrives& m = *p.can_task.drives;
   const core::TimeNs now = p.dev().clock->now();
@@ -708,9 +710,11 @@ bool Runtime::devices_up(char* why, std::size_t size) const {
     for (std::size_t i = 0; i < m.drive_count(); ++i) {
       const hal::AxisStatus a = m.axis(i);
       if (a.phase == hal::AxisPhase::kOperational) continue;
-      say("%sdrive node %u on %s is %s (no heartbeat or configuration answer)", len > 0 ? "; " : "",
-          static_cast<unsigned>(m.node_id(i)), config_.robot.can.interface_name.c_str(),
-          hal::axis_phase_name(a.phase));
+      std::snprintf(piece, sizeof piece,
+                    "drive node %u on %s is %s (no heartbeat or configuration answer)",
+                    static_cast<unsigned>(m.node_id(i)), config_.robot.can.interface_name.c_str(),
+                    hal::axis_phase_name(a.phase));
+      say(piece);
     }
   }
   return up;

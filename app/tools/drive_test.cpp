@@ -20,6 +20,7 @@
 #include "strider/hal/linux/gpiod_lines.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
 #include "strider/hal/linux/socket_can.hpp"
+#include "strider/hal/linux/thread_priority.hpp"
 #include "strider/hal/sim/sim_cia402.hpp"
 #include "strider/hal/sim/sim_gpio.hpp"
 #include "strider/hal/sim/sim_odrive.hpp"
@@ -48,11 +49,13 @@ constexpr const char* kDriveTestUsage =
 
 constexpr const char* kSimDrivesUsage =
     "usage: strider sim-drives --robot ROBOT.yaml [--interface NAME] [--duration SECONDS]\n"
+    "                          [--rt-priority N]\n"
     "\n"
     "Simulates the robot file's motor controllers (CiA 402 or ODrive, one per wheel node id)\n"
     "on a SocketCAN interface, stepping their motors at 1 kHz: a peer for drive-test without\n"
     "motors (the target test bed runs one on vcan0). Runs until SIGINT / SIGTERM or\n"
-    "--duration, then prints its frame counters.\n";
+    "--duration, then prints its frame counters. --rt-priority runs it SCHED_FIFO N (above the\n"
+    "robot's rate groups, as controllers are separate hardware).\n";
 
 bool is_help(std::string_view a) {
   return a == "--help" || a == "-h";
@@ -350,7 +353,7 @@ int cmd_drive_test(int argc, const char* const* argv, std::FILE* out, std::FILE*
 int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
                    const CliSignals& signals) {
   std::string robot_file, iface;
-  double duration = 1e6;
+  double duration = 1e6, priority = 0;
   if (help_asked(argc, argv, kSimDrivesUsage, out)) return 0;
   for (int i = 0; i < argc; i += 2) {  // every option takes a value
     const std::string_view a = argv[i];
@@ -362,11 +365,18 @@ int cmd_sim_drives(int argc, const char* const* argv, std::FILE* out, std::FILE*
     } else if (a == "--duration") {
       if (!number(v, 0.1, 1e6, duration))
         return usage(err, "sim-drives", "--duration needs seconds");
+    } else if (a == "--rt-priority") {
+      if (!number(v, 1, 99, priority)) return usage(err, "sim-drives", "--rt-priority needs 1..99");
     } else {
       return usage(err, "sim-drives", "unknown or incomplete option '" + std::string(a) + "'");
     }
   }
   if (robot_file.empty()) return usage(err, "sim-drives", "--robot ROBOT.yaml is required");
+  // Controllers are hardware that runs whatever the host's load: above its rate groups.
+  if (priority > 0 && !hal::linux_backend::set_fifo_self(static_cast<int>(priority))) {
+    std::fprintf(err, "strider sim-drives: warning: SCHED_FIFO %d refused; normal scheduling\n",
+                 static_cast<int>(priority));
+  }
   RobotConfig rc;
   if (!load_robot_file("sim-drives", robot_file, iface, err, rc)) return 2;
   const DriveLayout layout = drive_layout(rc);

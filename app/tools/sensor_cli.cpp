@@ -26,6 +26,7 @@
 #include "strider/hal/lidar/packets.hpp"
 #include "strider/hal/linux/byte_streams.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
+#include "strider/hal/linux/thread_priority.hpp"
 #include "strider/hal/linux/udp_lidar.hpp"
 #include "strider/hal/linux/usb.hpp"
 #include "strider/hal/linux/v4l2_capture.hpp"
@@ -78,8 +79,8 @@ constexpr const char* kCheckUsage =
     "           robot file whose backend is linux, at the link its keys give\n";
 
 constexpr const char* kSimUsage =
-    "usage: strider sim-sensor scip [--tty PATH | --ffs DIR] [--seconds S]\n"
-    "       strider sim-sensor mavlink [--tty PATH] [--seconds S]\n"
+    "usage: strider sim-sensor scip [--tty PATH | --ffs DIR] [--seconds S] [--rt-priority N]\n"
+    "       strider sim-sensor mavlink [--tty PATH] [--seconds S] [--rt-priority N]\n"
     "       strider sim-sensor lidar --to HOST:PORT [--model c16|vlp16] [--seconds S]\n"
     "\n"
     "A simulated sensor on a real link until S seconds pass (default: until SIGINT / SIGTERM):\n"
@@ -123,6 +124,7 @@ struct Options {
   double watch = 0;
   double baud = 0, seconds = 5.0, steps = 0, udp = 0, port = hal::lidar::kDefaultDataPort;
   double device_port = 0;
+  double rt_priority = 0;  // sim-sensor: SCHED_FIFO priority (0: normal scheduling)
   bool intensity = false;
   bool seconds_given = false;
   bool vivid_faults = false;
@@ -188,6 +190,8 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
       if (!number(v, 0.1, 1e6, o.seconds))
         return usage(err, cmd, "--seconds needs a number in [0.1, 1e6]");
       o.seconds_given = true;
+    } else if (a == "--rt-priority") {
+      if (!number(v, 1, 99, o.rt_priority)) return usage(err, cmd, "--rt-priority needs 1..99");
     } else if (a == "--steps") {
       if (!number(v, 0, 1440, o.steps)) return usage(err, cmd, "--steps needs 0..1440");
     } else if (a == "--udp") {
@@ -1031,6 +1035,10 @@ int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE*
   bool help = false;
   if (const int rc = parse(argc, argv, "sim-sensor", out, err, o, help); rc != 0 || help) return rc;
   if (!o.seconds_given) o.seconds = 1e6;  // until a signal
+  // A sensor is hardware that runs whatever the host's load: above its rate groups.
+  if (o.rt_priority > 0 && !hal::linux_backend::set_fifo_self(static_cast<int>(o.rt_priority))) {
+    std::fprintf(err, "strider sim-sensor: warning: SCHED_FIFO refused; normal scheduling\n");
+  }
   hal::linux_backend::LinuxClock clock;
   if (kind == "scip" && !o.ffs.empty()) {
     Room room;

@@ -121,3 +121,6 @@ robot:
   safety:                       # the safety chain (docs/drive.md)
     control_slip_limit: 3       # control-group slips within 1 s that quick-stop the robot
     quick_stop_time: 1.5        # s a quick stop may take before the drives are held without torque
+  control:                      # the operator's socket: `strider ctl /run/strider/control.sock status`
+    socket: /run/strider/control.sock   # owner and group only (mode 0660); the folder must exist
+    startup_timeout: 10         # s for every sensor to deliver and every drive to come up

@@ -21,7 +21,7 @@ endif()
 # The zero-allocation test replaces malloc / operator new with counting versions, which
 # AddressSanitizer's own allocator forbids: it runs in every build but the asan one.
 if(NOT STRIDER_SANITIZE)
-  strider_test(strider_integration_zero_alloc SOURCES test_zero_alloc.cpp counting_allocator.cpp
+  strider_test(strider_integration_zero_alloc SOURCES test_zero_alloc.cpp $<TARGET_OBJECTS:strider_alloc_counter>
     LIBS strider::tools LABELS integration)
 endif()
 

@@ -1,9 +1,9 @@
 #pragma once
-#include <atomic>
-#include <cstdint>
+// The tests' names for the counting allocator (strider/core/alloc_counter.hpp).
+#include "strider/core/alloc_counter.hpp"
 
 namespace strider::test {
-extern std::atomic<bool> g_count_allocations;
-extern std::atomic<std::uint64_t> g_allocations;
-extern std::atomic<std::uint64_t> g_frees;
+using core::g_allocations;
+using core::g_count_allocations;
+using core::g_frees;
 }  // namespace strider::test

@@ -11,7 +11,7 @@ else()
 endif()
 add_test(NAME target.${_strider_target_arch}
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run.sh --arch ${_strider_target_arch}
-          --drive $<TARGET_FILE:strider-drive>
+          --drive $<TARGET_FILE:strider-drive> --robot $<TARGET_FILE:strider-robot>
           --work ${CMAKE_CURRENT_BINARY_DIR}/${_strider_target_arch})
 set_tests_properties(target.${_strider_target_arch} PROPERTIES
   LABELS target SKIP_RETURN_CODE 77 TIMEOUT 480 RUN_SERIAL TRUE)

@@ -340,12 +340,99 @@ def check_v4l2(c, b):
     return p50, p99
 
 
+def rpdo(f, n):
+    """(controlword, target velocity) of node n's RPDO1, or None."""
+    if f[1] != 0x200 + n or len(f[2]) != 6:
+        return None
+    return int.from_bytes(f[2][:2], "little"), int.from_bytes(f[2][2:], "little", signed=True)
+
+
+ROBOT_FILES = ["wire-before", "wire-drive", "wire-stop", "wire-term", "run.log", "status-before",
+               "status-moving", "status-stopped", "enable", "goal", "goal-bad", "reenable",
+               "report", "sim-drives.log", "scip.log", "mavlink.log"]
+
+
+def check_robot(c, b, nodes, stop):
+    """The robot scenario (robot.sh): strider run on the linux backend. Returns the summary."""
+    runlog = b.get("run.log", "")
+    c.check("exit 0" in runlog, "robot: strider run exited 0 after SIGTERM", runlog[-400:])
+    c.check("every device up" in runlog, "robot: every device came up (lidar, IMU, four drives)",
+            runlog[-400:])
+    before = frames(b.get("wire-before", ""))
+    c.check(len(before) > 50, "robot: candump recorded the bring-up", f"{len(before)} frames")
+    started = all(first(before, 0x000, bytes([0x01, n])) is not None for n in nodes)
+    c.check(started, "robot: every drive configured and started (NMT 000#01xx)")
+    enabled_early = [f for f in before for n in nodes
+                     if rpdo(f, n) is not None and (rpdo(f, n)[0] & 0x0F) == 0x0F]
+    moving_early = [f for f in before for n in nodes if rpdo(f, n) is not None and rpdo(f, n)[1] != 0]
+    gated = (started and not enabled_early and not moving_early
+             and "state=disabled" in b.get("status-before", ""))
+    c.check(gated, "robot: no drive enabled and no velocity before the operator's enable "
+            "(ctl status: disabled)",
+            f"{len(enabled_early)} enable frames, {len(moving_early)} moving; "
+            + b.get("status-before", "")[:300])
+    c.check(b.get("enable", "").rstrip().endswith("ok") and "goal queued" in b.get("goal", ""),
+            "robot: ctl enable and ctl goal accepted", b.get("enable", "") + b.get("goal", ""))
+    c.check(b.get("goal-bad", "").startswith("error:"), "robot: a malformed request is refused",
+            b.get("goal-bad", ""))
+    drive = frames(b.get("wire-drive", ""))
+    commands = [f for f in drive for n in nodes
+                if rpdo(f, n) is not None and rpdo(f, n)[0] == 0x000F and rpdo(f, n)[1] != 0]
+    per_node = [sum(1 for f in commands if f[1] == 0x200 + n) for n in nodes]
+    c.check(min(per_node) > 10, "robot: after the goal, every drive commanded (20x#0F00 + velocity)",
+            f"per node {per_node}")
+    c.check("state=enabled" in b.get("status-moving", ""), "robot: ctl status while driving: enabled",
+            b.get("status-moving", "")[:300])
+    st = frames(b.get("wire-stop", ""))
+    qs = [all(any(rpdo(f, n) == (0x0002, 0) for f in st) for n in nodes)]
+    cause = "e-stop" if stop == "gpio" else "operator stop"
+    c.check(qs[0], f"robot: the {cause} quick-stops every drive (20x#020000000000)")
+    c.check("state=safe stop" in b.get("status-stopped", "") and f"cause={cause}" in b.get("status-stopped", ""),
+            f"robot: ctl status after the stop: safe stop, cause {cause}",
+            b.get("status-stopped", "")[:300])
+    term = frames(b.get("wire-term", ""))
+    disabled = True
+    decelerated = True
+    for n in nodes:
+        off = first(term, 0x200 + n, bytes(6))
+        quiet = off is not None and first(term, 0x000, bytes([0x80, n]), after=off) is not None
+        disabled = disabled and quiet
+        last_enabled = [rpdo(f, n) for f in term if f[0] <= (off or 1 << 62)
+                        and rpdo(f, n) is not None and rpdo(f, n)[0] == 0x000F]
+        decelerated = decelerated and (not last_enabled or last_enabled[-1][1] == 0)
+    moving_before_term = any(rpdo(f, n) is not None and rpdo(f, n)[1] != 0 for f in term for n in nodes)
+    c.check(disabled, "robot: SIGTERM leaves every drive without torque (20x#000000000000) and "
+            "pre-operational (000#80xx)")
+    c.check(decelerated and moving_before_term,
+            "robot: re-enabled after the stop, driving at SIGTERM, decelerated to zero before the "
+            "disable", f"moving {moving_before_term}, decelerated {decelerated}")
+    try:
+        rep = json.loads(b.get("report", ""))
+    except ValueError:
+        rep = None
+    c.check(rep is not None and rep["mission"]["backend"] == "linux"
+            and rep["scheduler"]["mode"] == "realtime"
+            and {t["name"] for t in rep["scheduler"]["tasks"]} >= {"imu", "estop", "navigate", "drive",
+                                                                   "can_io", "scan_ingest", "chunking",
+                                                                   "health", "mapping", "local_plan"},
+            "robot: report.json: linux backend, real time, the whole task table",
+            json.dumps(rep["scheduler"]["tasks"][:3]) if rep else "no report")
+    c.check(rep is not None and rep["memory"]["heap_allocations_after_start"] == 0
+            and rep["memory"]["refused_after_start"] == 0,
+            "robot: the steady state on real kernel interfaces allocated nothing (counted)",
+            json.dumps(rep["memory"]) if rep else "")
+    ok = c.failed == 0
+    return (f"target robot ok={1 if ok else 0} enable_gated={1 if gated else 0} "
+            f"goal_commands={len(commands)} sigterm_disable={1 if disabled else 0}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--console", required=True)
     ap.add_argument("--arch", required=True)
     ap.add_argument("--presses", type=int, default=0)
     ap.add_argument("--scenarios", default="cia402")
+    ap.add_argument("--robot-stop", default="gpio", choices=["gpio", "ctl"])
     args = ap.parse_args()
     with open(args.console, errors="replace") as f:
         console = f.read()
@@ -353,6 +440,10 @@ def main():
     c.check("===GUEST-DONE===" in console, "the guest ran to the end",
             "see " + args.console)
     b = blocks(console)
+    robot = None
+    if "robot" in args.scenarios.split():
+        rb = {k[len("robot-"):]: v for k, v in b.items() if k.startswith("robot-")}
+        robot = check_robot(c, rb, [1, 2, 3, 4], args.robot_stop)
     med = mx = None
     if "cia402" in args.scenarios.split():
         med, mx = check_cia402(c, b, [1, 2, 3, 4], args.presses, args.arch == "arm64")
@@ -368,6 +459,8 @@ def main():
     fmt = (lambda v: "na" if v is None else f"{v:.0f}")
     print(f"target tests={c.n} failed={c.failed} estop_median_us={fmt(med)} estop_max_us={fmt(mx)} "
           f"camera_handoff_us_p50={fmt(h50)} camera_handoff_us_p99={fmt(h99)}")
+    if robot is not None:
+        print(robot.replace("ok=1", "ok=0") if c.failed else robot)
     return 0 if c.failed == 0 else 1
 
 

@@ -16,6 +16,9 @@
 #   usbffs   a vendor-class gadget made with FunctionFS (sim-sensor scip --ffs on a bulk pair),
 #            which no kernel driver claims: libusb finds it by ids and serial, resets it, and
 #            the SCIP driver reads it over bulk transfers
+#   robot    strider-robot run on the linux backend (robot.sh): the whole task table against
+#            sim-drives on vcan0 and sim-sensor devices on ptys; enable gating, a goal through
+#            strider ctl, an e-stop press (arm64) or an operator stop, SIGTERM
 #   v4l2     the V4L2 capture driver on vivid (strider-drive sensor-check camera): format
 #            negotiation, mmap streaming, an unsupported format refused, then vivid's error
 #            injection (V4L2_BUF_FLAG_ERROR frames, dropped buffers, a disconnect)
@@ -290,6 +293,20 @@ run_v4l2() {
   emit cam2 /tmp/cam2.out
   emit cam3 /tmp/cam3.out
   emit rgbd /tmp/rgbd.out
+}
+
+run_robot() {
+  mkdir -p /dev/pts
+  mount -t devpts devpts /dev/pts 2>/dev/null
+  estop=ctl
+  [ "$PRESSES" -gt 0 ] && estop=gpio
+  ip link show vcan0 > /dev/null 2>&1 || vcan_up
+  BIN=/bin/strider-robot CANDUMP=/bin/candump OUT=/tmp/robot ESTOP=$estop HERE=/ \
+    PARAMS=/config/default.yaml sh /robot.sh
+  for f in /tmp/robot/*.log /tmp/robot/*.txt; do
+    [ -f "$f" ] && emit "robot-$(basename "$f" | sed 's/\.txt$//; s/\.log$//; s/^run$/run.log/; s/^sim-drives$/sim-drives.log/; s/^scip$/scip.log/; s/^mavlink$/mavlink.log/')" "$f"
+  done
+  emit robot-report /tmp/robot/run/report.json
 }
 
 for s in $SCENARIOS; do

@@ -5,8 +5,12 @@
 # presses the e-stop from here through the QEMU monitor (system_powerdown drives line 3), and
 # checks the results (tests/target/analyse.py).
 #
-#   tests/target/run.sh --arch arm64 --drive build/jetson/app/strider-drive [--presses 24]
-#   tests/target/run.sh --arch amd64 --drive build/host/app/strider-drive
+#   tests/target/run.sh --arch arm64 --drive build/jetson/app/strider-drive \
+#       --robot build/jetson/app/strider-robot [--presses 24]
+#   tests/target/run.sh --arch amd64 --drive build/host/app/strider-drive \
+#       --robot build/host/app/strider-robot
+# --robot adds the `robot` scenario (robot.sh: strider run on the linux backend), whose
+# summary is printed last: target robot ok=1 enable_gated=1 goal_commands=N sigterm_disable=1
 #
 # Last line: target tests=N failed=M estop_median_us=... estop_max_us=... camera_handoff_us_p50=...
 # camera_handoff_us_p99=...
@@ -17,11 +21,12 @@
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 
-arch="" drive="" presses=24 work=""
+arch="" drive="" robot_bin="" presses=24 work=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --arch) arch="$2"; shift 2 ;;
     --drive) drive="$2"; shift 2 ;;
+    --robot) robot_bin="$2"; shift 2 ;;
     --presses) presses="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
     -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
@@ -52,6 +57,10 @@ case "$arch" in
   *) echo "run.sh: --arch arm64 or amd64" >&2; exit 2 ;;
 esac
 [ -n "$drive" ] && [ -x "$drive" ] || skip "no strider-drive binary for $arch at '${drive}' (build the target first)"
+if [ -n "$robot_bin" ]; then
+  [ -x "$robot_bin" ] || skip "no strider-robot binary for $arch at '${robot_bin}'"
+  scenarios="${STRIDER_TARGET_SCENARIOS:-$scenarios robot}"
+fi
 command -v "$qemu" >/dev/null || skip "$qemu not installed (Debian package $qemu_pkg; scripts/setup --target)"
 for tool in cpio python3 readelf modprobe depmod; do
   command -v "$tool" >/dev/null || skip "$tool not installed (scripts/setup --target)"
@@ -80,6 +89,13 @@ mkdir -p "$root"/{bin,dev,proc,sys,tmp,etc,lib,modules}
 cp "$busybox" "$root/bin/busybox"
 cp "$drive" "$root/bin/strider-drive"
 cp "$candump" "$root/bin/candump"
+if [ -n "$robot_bin" ]; then
+  cp "$robot_bin" "$root/bin/strider-robot"
+  mkdir -p "$root/config/models"
+  cp "$here/../../config/default.yaml" "$root/config/default.yaml"
+  cp "$here/../../config/models/"*.yml "$root/config/models/"
+  cp "$here/robot.sh" "$here/robot_linux.yaml" "$here/mission_robot.yaml" "$root/"
+fi
 
 # Shared libraries: the NEEDED closure of both programs, found in the target's library folders,
 # plus the program interpreter. Everything goes to /lib (LD_LIBRARY_PATH in the guest).
@@ -92,6 +108,7 @@ find_lib() {
 }
 declare -A seen=()
 queue=("$root/bin/strider-drive" "$root/bin/candump")
+[ -n "$robot_bin" ] && queue+=("$root/bin/strider-robot")
 while [ ${#queue[@]} -gt 0 ]; do
   f="${queue[0]}"
   queue=("${queue[@]:1}")
@@ -183,19 +200,26 @@ def text():
     except OSError:
         return ""
 deadline = time.time() + 300
-if presses > 0:
-    while time.time() < deadline and alive() and "===ESTOP-READY===" not in text():
-        time.sleep(0.2)
-    if "===ESTOP-READY===" in text():
-        s = socket.socket(socket.AF_UNIX)
-        s.connect(mon)
-        for i in range(presses):
-            s.sendall(b"system_powerdown\n")
-            time.sleep(1.2)
-        s.close()
-        print(f"target: pressed the e-stop {presses} times", flush=True)
+def press(times, gap):
+    s = socket.socket(socket.AF_UNIX)
+    s.connect(mon)
+    for i in range(times):
+        s.sendall(b"system_powerdown\n")
+        time.sleep(gap)
+    s.close()
+# The cia402 scenario asks for `presses` presses, the robot scenario for one while it drives.
+pressed = robot_pressed = False
 while time.time() < deadline and alive():
-    time.sleep(0.5)
+    console = text()
+    if presses > 0 and not pressed and "===ESTOP-READY===" in console:
+        press(presses, 1.2)
+        pressed = True
+        print(f"target: pressed the e-stop {presses} times", flush=True)
+    if presses > 0 and not robot_pressed and "===ROBOT-ESTOP===" in console:
+        press(1, 0.5)
+        robot_pressed = True
+        print("target: pressed the e-stop under the running robot", flush=True)
+    time.sleep(0.2)
 if alive():
     print("target: the guest did not finish within 300 s; stopping it", flush=True)
     os.kill(qpid, 9)
@@ -206,4 +230,4 @@ if grep -q "===SETUP-FAILED" "$log"; then
   tail -20 "$log"
 fi
 python3 "$here/analyse.py" --console "$log" --arch "$arch" --presses "$presses" \
-  --scenarios "$scenarios"
+  --scenarios "$scenarios" --robot-stop "$([ "$presses" -gt 0 ] && echo gpio || echo ctl)"

@@ -27,6 +27,8 @@ strider_test(strider_unit_drive_task SOURCES test_drive_task.cpp
   LIBS strider::tools strider::hal_sim LABELS unit)
 # The drive's tasks are private to the app; this test reaches them directly.
 target_include_directories(strider_unit_drive_task PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
+strider_test(strider_unit_control SOURCES test_control.cpp LIBS strider::tools LABELS unit)
+target_include_directories(strider_unit_control PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
 strider_test(strider_unit_nav SOURCES test_nav.cpp LIBS strider::nav LABELS unit)
 strider_test(strider_unit_occupancy SOURCES test_occupancy.cpp LIBS strider::tools LABELS unit)
 target_include_directories(strider_unit_occupancy PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
@@ -51,7 +53,7 @@ strider_test(strider_unit_usb SOURCES test_usb.cpp LIBS strider::hal_linux LABEL
 # OpenCV); the allocation count needs the counting allocator, which asan forbids.
 find_package(JPEG REQUIRED)
 if(NOT STRIDER_SANITIZE)
-  strider_test(strider_unit_jpeg SOURCES test_jpeg.cpp ../integration/counting_allocator.cpp
+  strider_test(strider_unit_jpeg SOURCES test_jpeg.cpp $<TARGET_OBJECTS:strider_alloc_counter>
     LIBS strider::hal_jpeg JPEG::JPEG LABELS unit)
   target_compile_definitions(strider_unit_jpeg PRIVATE STRIDER_COUNT_ALLOCATIONS=1)
   target_include_directories(strider_unit_jpeg PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
@@ -62,7 +64,7 @@ target_include_directories(strider_unit_jpeg PRIVATE ${CMAKE_SOURCE_DIR}/tests/s
 # The RGB-D stair pipeline, its stages checked against OpenCV; the allocation count as above.
 if(NOT STRIDER_SANITIZE)
   strider_test(strider_unit_stair_vision SOURCES test_stair_vision.cpp
-    ../integration/counting_allocator.cpp LIBS strider::perception ${OpenCV_LIBS} LABELS unit)
+    $<TARGET_OBJECTS:strider_alloc_counter> LIBS strider::perception ${OpenCV_LIBS} LABELS unit)
   target_compile_definitions(strider_unit_stair_vision PRIVATE STRIDER_COUNT_ALLOCATIONS=1)
   target_include_directories(strider_unit_stair_vision PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration)
 else()

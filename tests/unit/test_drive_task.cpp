@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include "control.hpp"
 #include "strider/hal/canopen/protocol.hpp"
 #include "strider/hal/sim/sim_can.hpp"
 #include "strider/hal/sim/sim_cia402.hpp"
@@ -160,6 +162,99 @@ TEST(DriveTask, EncoderOdometryAtTheControlRate) {
   ASSERT_TRUE(s.drive.odometry.read(e).is_ok());
   EXPECT_GT(e.pose.x, 0.5);
   EXPECT_NEAR(e.pose.y, 0.0, 1e-6);
+}
+
+// The real robot's gate: no operator enable at start. The drives come up and stay without
+// torque (no enable-operation controlword on the wire) until `enable` comes through the
+// control port; `stop` latches a safe stop with quick-stop frames; `status` says so.
+TEST(DriveTask, OperatorEnableAndStopThroughTheControlPort) {
+  Stand s;
+  s.drive.enable_at_start = false;
+  core::Arena arena{"control"};
+  ControlPort port;
+  ASSERT_TRUE(port.init(arena, 8));
+  port.drive = &s.drive;
+  port.drive_status = &s.drive.status_out;
+  HealthTask health;
+  port.sensor_status = &health.status_out;
+  s.run(3000, 0.3);
+  EXPECT_EQ(s.drive.chain.state(), nav::SafetyState::kDisabled);
+  for (const hal::CanFrame& f : s.wire()) {
+    if (f.id >= 0x201 && f.id <= 0x204) {
+      EXPECT_NE(co::get_u16(f.data) & 0x0F, 0x0F) << "enable operation before the operator's";
+    }
+  }
+  char reply[kControlReplyMax];
+  std::size_t n = handle_request(port, "status", 6, reply, sizeof reply);
+  EXPECT_NE(std::string(reply, n).find("state=disabled"), std::string::npos) << reply;
+  n = handle_request(port, "enable", 6, reply, sizeof reply);
+  EXPECT_EQ(std::string(reply, n).substr(n - 3), "ok\n");
+  s.run(1500, 0.3);
+  EXPECT_EQ(s.drive.chain.state(), nav::SafetyState::kEnabled);
+  EXPECT_NEAR(s.drive.command.linear, 0.3, 1e-9);
+  (void)s.wire();
+  n = handle_request(port, "stop\n", 5, reply, sizeof reply);
+  s.run(40, 0.3);
+  EXPECT_EQ(s.drive.chain.state(), nav::SafetyState::kSafeStop);
+  EXPECT_EQ(s.drive.chain.cause(), nav::StopCause::kOperatorStop);
+  int quick = 0;
+  for (const hal::CanFrame& f : s.wire()) {
+    if (f.id >= 0x201 && f.id <= 0x204 && co::get_u16(f.data) == co::kCwQuickStop) ++quick;
+  }
+  EXPECT_GE(quick, 4);
+  n = handle_request(port, "status", 6, reply, sizeof reply);
+  EXPECT_NE(std::string(reply, n).find("cause=operator stop"), std::string::npos) << reply;
+  // The stop's cause is gone at once: once the wheels are at rest, the next enable resumes.
+  s.run(2000, 0.3);
+  EXPECT_EQ(s.drive.chain.state(), nav::SafetyState::kSafeStop);
+  (void)handle_request(port, "enable", 6, reply, sizeof reply);
+  s.run(1500, 0.3);
+  EXPECT_EQ(s.drive.chain.state(), nav::SafetyState::kEnabled);
+}
+
+// Shutdown decelerates at the limits and reports done only once every wheel is at rest.
+TEST(DriveTask, ShutdownDeceleratesToRestThenReportsDone) {
+  Stand s;
+  s.run(4000, 0.5);
+  ASSERT_NEAR(s.drive.command.linear, 0.5, 1e-9);
+  s.drive.request_shutdown();
+  s.run(100, 0.5);
+  EXPECT_FALSE(s.drive.shutdown_done());
+  EXPECT_LT(s.drive.command.linear, 0.5);
+  EXPECT_GT(s.drive.command.linear, 0.0);  // decelerating, not stopped dead
+  s.run(3000, 0.5);
+  EXPECT_TRUE(s.drive.shutdown_done());
+  EXPECT_EQ(s.drive.command.linear, 0.0);
+  for (const auto& d : s.drives) EXPECT_LT(std::fabs(d.velocity()), 0.05);
+  // No enable is taken while shutting down.
+  s.drive.request_enable();
+  s.run(200, 0.5);
+  EXPECT_EQ(s.drive.command.linear, 0.0);
+}
+
+// The odometry turns by the IMU's integrated yaw while it is fresh, by the wheels otherwise.
+TEST(DriveTask, OdometryTurnsWithTheGyroWhileItIsFresh) {
+  Stand s;
+  core::SeqLock<ImuTask::Yaw> gyro;
+  s.drive.imu_yaw = &gyro;
+  s.run(3000, 0.0);
+  // Straight on the wheels while the gyro says 0.2 rad/s (the wheels slip in a skid turn).
+  double yaw = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    yaw += 0.2 * 0.02;
+    gyro.store({yaw, s.clock.now()});
+    s.run(20, 0.3);
+  }
+  hal::PoseEstimate e;
+  ASSERT_TRUE(s.drive.odometry.read(e).is_ok());
+  EXPECT_NEAR(e.pose.yaw, 0.4, 0.03);
+  EXPECT_GT(s.drive.odometry_imu_cycles, 90U);
+  // The gyro goes silent: the wheels' own turn (none) takes over.
+  const std::uint64_t wheel_before = s.drive.odometry_wheel_cycles;
+  s.run(1000, 0.3);
+  ASSERT_TRUE(s.drive.odometry.read(e).is_ok());
+  EXPECT_NEAR(e.pose.yaw, 0.4, 0.03);
+  EXPECT_GT(s.drive.odometry_wheel_cycles, wheel_before + 40);
 }
 
 }  // namespace

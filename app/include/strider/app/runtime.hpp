@@ -57,6 +57,9 @@ struct RunSummary {
   // Real devices: a device that did not come up within control.startup_timeout (named).
   bool startup_failed = false;
   char failure[1024] = {0};
+  // Heap allocations between the start barrier and the end of the loop, counted by the
+  // executable's counting allocator; -1: not counted (tests, the asan build).
+  std::int64_t steady_allocations = -1;
 };
 
 class Runtime {

@@ -1,7 +1,8 @@
 // Counting replacements of the C allocator and of every operator new / delete. glibc lets the
 // executable interpose malloc; the originals are reached through __libc_*. Counting is off until
-// the test switches it on at the start barrier.
-#include "counting_allocator.hpp"
+// the program (or a test) switches it on at the start barrier. Linked only into executables that
+// ask for it (strider_alloc_counter), never under AddressSanitizer, whose allocator forbids it.
+#include "strider/core/alloc_counter.hpp"
 
 #include <cstddef>
 #include <cstdlib>
@@ -15,21 +16,21 @@ void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 }
 
-namespace strider::test {
+namespace strider::core {
 std::atomic<bool> g_count_allocations{false};
 std::atomic<std::uint64_t> g_allocations{0};
 std::atomic<std::uint64_t> g_frees{0};
-}  // namespace strider::test
+}  // namespace strider::core
 
 namespace {
 inline void note_alloc() {
-  if (strider::test::g_count_allocations.load(std::memory_order_relaxed)) {
-    strider::test::g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (strider::core::g_count_allocations.load(std::memory_order_relaxed)) {
+    strider::core::g_allocations.fetch_add(1, std::memory_order_relaxed);
   }
 }
 inline void note_free(void* p) {
-  if (p != nullptr && strider::test::g_count_allocations.load(std::memory_order_relaxed)) {
-    strider::test::g_frees.fetch_add(1, std::memory_order_relaxed);
+  if (p != nullptr && strider::core::g_count_allocations.load(std::memory_order_relaxed)) {
+    strider::core::g_frees.fetch_add(1, std::memory_order_relaxed);
   }
 }
 }  // namespace
