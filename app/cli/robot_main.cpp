@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   bool handled = false;
-  const int rc = strider::app::robot_command(argv[1], argc - 2, argv + 2, stdout, stderr, signals,
-                                             handled);
+  const int rc =
+      strider::app::robot_command(argv[1], argc - 2, argv + 2, stdout, stderr, signals, handled);
   if (handled) return rc;
   std::fprintf(stderr, "strider-robot: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;

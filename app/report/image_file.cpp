@@ -1,5 +1,7 @@
 #include "image_file.hpp"
 
+#include "strider/core/log.hpp"
+
 #include <png.h>
 
 #include <cerrno>
@@ -83,8 +85,8 @@ bool read_pgm(std::FILE* f, Image8& out, std::string& why) {
     std::ungetc(c, f);
     return std::fscanf(f, "%d", &v) == 1;
   };
-  if (std::fread(magic, 1, 2, f) != 2 || std::strcmp(magic, "P5") != 0 || !field(w) ||
-      !field(h) || !field(maxval)) {
+  if (std::fread(magic, 1, 2, f) != 2 || std::strcmp(magic, "P5") != 0 || !field(w) || !field(h) ||
+      !field(maxval)) {
     why = "not a binary PGM (P5)";
     return false;
   }
@@ -143,7 +145,9 @@ bool read_png(std::FILE* f, Image8& out, std::string& why) {
   img.width = static_cast<int>(w);
   img.height = static_cast<int>(h);
   img.pixels.resize(static_cast<std::size_t>(w) * h);
-  for (png_uint_32 r = 0; r < h; ++r) png_read_row(png, img.pixels.data() + r * w, nullptr);
+  for (png_uint_32 r = 0; r < h; ++r) {
+    png_read_row(png, img.pixels.data() + static_cast<std::size_t>(r) * w, nullptr);
+  }
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
   out = std::move(img);
@@ -165,14 +169,14 @@ bool write_image(const std::string& path, const std::uint8_t* pixels, int width,
   }
   File f(std::fopen(path.c_str(), "wb"));
   if (!f) {
-    why = std::strerror(errno);
+    why = core::errno_string(errno);
     return false;
   }
   const bool ok = pgm ? write_pgm(f.get(), pixels, width, height, stride)
                       : write_png(f.get(), pixels, width, height, channels, stride, why);
   if (!ok && why.empty()) why = "write failed";
   if (std::fclose(f.release()) != 0 && ok) {
-    why = std::strerror(errno);
+    why = core::errno_string(errno);
     return false;
   }
   return ok;
@@ -181,7 +185,7 @@ bool write_image(const std::string& path, const std::uint8_t* pixels, int width,
 bool read_grey_image(const std::string& path, Image8& out, std::string& why) {
   File f(std::fopen(path.c_str(), "rb"));
   if (!f) {
-    why = std::strerror(errno);
+    why = core::errno_string(errno);
     return false;
   }
   unsigned char sig[8] = {};

@@ -192,7 +192,10 @@ bool ControlServer::open(const std::string& path, const std::string& group, Erro
   }
   std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
   if (!group.empty()) {
-    const struct group* g = ::getgrnam(group.c_str());
+    struct group gr {};
+    struct group* g = nullptr;
+    char buf[4096];
+    if (::getgrnam_r(group.c_str(), &gr, buf, sizeof buf, &g) != 0) g = nullptr;
     if (g == nullptr) {
       error.set("control socket %s: control.group: no group '%s' on this machine", path.c_str(),
                 group.c_str());

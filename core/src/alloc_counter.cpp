@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <new>
 
+// glibc's own allocator entry points: reserved names by definition.
+// NOLINTBEGIN(bugprone-reserved-identifier,readability-identifier-naming)
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -15,6 +17,7 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
 }
+// NOLINTEND(bugprone-reserved-identifier,readability-identifier-naming)
 
 namespace strider::core {
 std::atomic<bool> g_count_allocations{false};

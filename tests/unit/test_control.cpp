@@ -58,11 +58,23 @@ TEST(Control, GoalsAndCancelGoThroughTheRing) {
 
 TEST(Control, MalformedRequestsGetAnErrorAndChangeNothing) {
   Port p;
-  const std::string bad[] = {
-      "",  "   ", "goal", "goal 1 2", "goal 1 2 3 4", "goal x 2 0", "goal 1 2 nan",
-      "goal 1e9 0 0", "goal 1 2 7", "enable now", "status please", "launch",
-      std::string("goal 1\0 2 0", 11), "goal \x01 2 0", std::string(300, 'a'),
-      "\xff\xfe", "stop stop"};
+  const std::string bad[] = {"",
+                             "   ",
+                             "goal",
+                             "goal 1 2",
+                             "goal 1 2 3 4",
+                             "goal x 2 0",
+                             "goal 1 2 nan",
+                             "goal 1e9 0 0",
+                             "goal 1 2 7",
+                             "enable now",
+                             "status please",
+                             "launch",
+                             std::string("goal 1\0 2 0", 11),
+                             "goal \x01 2 0",
+                             std::string(300, 'a'),
+                             "\xff\xfe",
+                             "stop stop"};
   for (const std::string& b : bad) {
     const std::string r = p.ask(b);
     EXPECT_EQ(r.rfind("error: ", 0), 0U) << "request '" << b << "' got '" << r << "'";
@@ -98,9 +110,10 @@ TEST(Control, StatusNamesEveryDeviceAndTheChain) {
   d.phase[1] = static_cast<std::uint8_t>(hal::AxisPhase::kLost);
   p.drive.status_out.store(d);
   const std::string r = p.ask("status");
-  for (const char* want : {"safety state=waiting", "estop=pressed", "drive node=1 phase=operational",
-                           "drive node=2 phase=lost", "sensor horizontal_lidar age_s=0.010",
-                           "sensor imu age_s=0.010", "goals total=0", "\nok\n"}) {
+  for (const char* want :
+       {"safety state=waiting", "estop=pressed", "drive node=1 phase=operational",
+        "drive node=2 phase=lost", "sensor horizontal_lidar age_s=0.010", "sensor imu age_s=0.010",
+        "goals total=0", "\nok\n"}) {
     EXPECT_NE(r.find(want), std::string::npos) << want << " in\n" << r;
   }
 }
@@ -159,8 +172,8 @@ CliRun run_mission(const std::string& mission) {
   std::FILE* out = std::tmpfile();
   std::FILE* err = std::tmpfile();
   const std::string dir = temp_dir();
-  const char* argv[] = {"strider", "run", "--config", mission.c_str(), "--out", dir.c_str(),
-                        "--quiet"};
+  const char* argv[] = {"strider", "run",       "--config", mission.c_str(),
+                        "--out",   dir.c_str(), "--quiet"};
   CliRun r;
   r.rc = cli_main(7, argv, out, err);
   for (auto [f, s] : {std::pair{out, &r.out}, std::pair{err, &r.err}}) {

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "image_file.hpp"
 #include "map_io.hpp"
 #include "planning.hpp"
 #include "strider/core/arena.hpp"
@@ -327,6 +329,44 @@ TEST(MapServer, ExportLoadsBackCellForCell) {
   EXPECT_NE(std::string(error.text).find("bad.yaml: resolution: expected a number"),
             std::string::npos)
       << error.text;
+}
+
+// The robot's own image files (libpng, hand-written PGM): what is written reads back, grey from
+// colour by luminance, and a file that is neither says so.
+TEST(ImageFile, PngAndPgmRoundTripAndBadFilesAreRefused) {
+  const std::string dir = std::filesystem::temp_directory_path() / "strider-image-file";
+  std::filesystem::create_directories(dir);
+  std::vector<std::uint8_t> grey(7 * 5);
+  for (std::size_t i = 0; i < grey.size(); ++i) grey[i] = static_cast<std::uint8_t>(i * 7);
+  std::string why;
+  for (const char* name : {"/g.png", "/g.pgm"}) {
+    ASSERT_TRUE(write_image(dir + name, grey.data(), 7, 5, 1, 7, why)) << why;
+    Image8 back;
+    ASSERT_TRUE(read_grey_image(dir + name, back, why)) << name << ": " << why;
+    EXPECT_EQ(back.width, 7);
+    EXPECT_EQ(back.height, 5);
+    EXPECT_EQ(back.pixels, grey) << name;
+  }
+  // BGR: pure blue, green and red pixels, read back as grey by luminance (green brightest).
+  const std::uint8_t bgr[9] = {255, 0, 0, 0, 255, 0, 0, 0, 255};
+  ASSERT_TRUE(write_image(dir + "/c.png", bgr, 3, 1, 3, 9, why)) << why;
+  Image8 c;
+  ASSERT_TRUE(read_grey_image(dir + "/c.png", c, why)) << why;
+  ASSERT_EQ(c.pixels.size(), 3U);
+  EXPECT_GT(c.pixels[1], c.pixels[2]);
+  EXPECT_GT(c.pixels[2], c.pixels[0]);
+  EXPECT_FALSE(write_image(dir + "/c.pgm", bgr, 3, 1, 3, 9, why));  // PGM is grey only
+  EXPECT_FALSE(write_image(dir + "/g.jpg", grey.data(), 7, 5, 1, 7, why));
+  {
+    std::FILE* f = std::fopen((dir + "/bad.pgm").c_str(), "wb");
+    std::fputs("P5\n7 5\n255\nshort", f);
+    std::fclose(f);
+  }
+  Image8 bad;
+  EXPECT_FALSE(read_grey_image(dir + "/bad.pgm", bad, why));
+  EXPECT_EQ(why, "truncated PGM");
+  EXPECT_FALSE(read_grey_image(dir + "/missing.png", bad, why));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
