@@ -36,13 +36,14 @@ target_link_libraries(strider_tools PUBLIC strider::options strider::app
           strider::hal_scip strider::hal_mavlink yaml-cpp Threads::Threads opencv_core
           opencv_imgproc opencv_imgcodecs opencv_ml)
 
-add_executable(strider cli/main.cpp)
+add_executable(strider cli/main.cpp cli/signals.cpp)
 target_link_libraries(strider PRIVATE strider::tools)
+target_include_directories(strider PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
 # The robot computer's program: the robot (run, ctl) and the bench tools (drive-test,
 # sim-drives, sensor-check, sim-sensor), without the dataset, training and evaluation code
 # and their libraries (OpenCV's imgcodecs and its closure). The same command line as strider.
-add_executable(strider-robot cli/robot_main.cpp)
+add_executable(strider-robot cli/robot_main.cpp cli/signals.cpp)
 target_link_libraries(strider-robot PRIVATE strider::tools)
 target_include_directories(strider-robot PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
 target_link_options(strider-robot PRIVATE -Wl,--as-needed)

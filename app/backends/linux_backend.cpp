@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "drive_report.hpp"
 #include "json_writer.hpp"
 #include "sensor_info.hpp"
 #include "strider/core/log.hpp"
@@ -119,6 +120,23 @@ int LinuxDriveDevices::read_back_enable() const {
 
 // ---------------------------------------------------------------------------- sensors
 
+hal::linux_backend::V4l2RgbdConfig v4l2_rgbd_config(const RgbdConfig& c) {
+  hal::linux_backend::V4l2RgbdConfig cfg;
+  cfg.color.device = c.device;
+  cfg.depth.device = c.depth_device;
+  cfg.color.width = cfg.depth.width = c.width;
+  cfg.color.height = cfg.depth.height = c.height;
+  cfg.intrinsics = c.intrinsics();
+  cfg.color.formats[0] =
+      c.color_format == "MJPG" ? hal::linux_backend::kFourccMjpg : hal::linux_backend::kFourccYuyv;
+  cfg.color.formats[1] = 0;
+  cfg.depth.formats[0] =
+      c.depth_format == "Z16" ? hal::linux_backend::kFourccZ16 : hal::linux_backend::kFourccY16;
+  cfg.depth.formats[1] = 0;
+  cfg.pair_tolerance = static_cast<core::TimeNs>(c.pair_ms * 1e6);
+  return cfg;
+}
+
 LinuxBackend::LinuxBackend(const MissionConfig& config, std::FILE* warn)
     : config_(config), warn_(warn) {}
 
@@ -210,19 +228,7 @@ bool LinuxBackend::open_rgbd(core::Arena& arena, const RgbdConfig& c, ErrorText&
   if (!c.depth_device.empty() &&
       !node_exists(c.depth_device, (key + ".depth_device").c_str(), error))
     return false;
-  hal::linux_backend::V4l2RgbdConfig cfg;
-  cfg.color.device = c.device;
-  cfg.depth.device = c.depth_device;
-  cfg.color.width = cfg.depth.width = c.width;
-  cfg.color.height = cfg.depth.height = c.height;
-  cfg.intrinsics = c.intrinsics();
-  cfg.color.formats[0] =
-      c.color_format == "MJPG" ? hal::linux_backend::kFourccMjpg : hal::linux_backend::kFourccYuyv;
-  cfg.color.formats[1] = 0;
-  cfg.depth.formats[0] =
-      c.depth_format == "Z16" ? hal::linux_backend::kFourccZ16 : hal::linux_backend::kFourccY16;
-  cfg.depth.formats[1] = 0;
-  cfg.pair_tolerance = static_cast<core::TimeNs>(c.pair_ms * 1e6);
+  const hal::linux_backend::V4l2RgbdConfig cfg = v4l2_rgbd_config(c);
   rgbd_.emplace(cfg, clock_);
   if (const core::Status s = rgbd_->init(arena); !s.is_ok()) {
     error.set("%s: %s %s%s%s", key.c_str(), c.device.c_str(), s.message(),
@@ -318,21 +324,7 @@ void LinuxBackend::describe(const char* device, char* text, std::size_t size) co
 }
 
 void LinuxBackend::write_report(JsonWriter& j) const {
-  const hal::linux_backend::SocketCanCounters c = drive_.can().detailed();
-  j.begin_object("socketcan");
-  j.field("interface", config_.robot.can.interface_name);
-  j.field("rx_frames", c.rx_frames);
-  j.field("tx_frames", c.tx_frames);
-  j.field("tx_would_block", c.tx_would_block);
-  j.field("tx_no_buffers", c.tx_no_buffers);
-  j.field("tx_errors", c.tx_errors);
-  j.field("rx_ring_full", c.rx_ring_full);
-  j.field("kernel_drops", c.kernel_drops);
-  j.field("error_frames", c.error_frames);
-  j.field("bus_off", c.bus_off);
-  j.field("link_down", c.link_down);
-  j.field("reopens", c.reopens);
-  j.end_object();
+  write_socketcan_counters(j, drive_.can().detailed());
   for (std::size_t i = 0; i < devices_.scanner_count; ++i) {
     const hal::scip::ScipCounters& s = scanners_[i].driver->counters();
     j.begin_object((std::string("scip_") + devices_.scanners[i].name).c_str());

@@ -25,6 +25,10 @@
 
 namespace strider::app {
 
+// An RGB-D camera's robot-file keys as the V4L2 pair's configuration (the robot and
+// `strider sensor-check rgbd` alike).
+[[nodiscard]] hal::linux_backend::V4l2RgbdConfig v4l2_rgbd_config(const RgbdConfig& c);
+
 // The drive side alone (SocketCAN and the two lines): what `strider drive-test` opens too.
 class LinuxDriveDevices {
  public:

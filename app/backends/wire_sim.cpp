@@ -20,66 +20,6 @@ namespace strider::app {
 
 namespace {}  // namespace
 
-// ---------------------------------------------------------------------------- pty
-
-bool PtyPair::open(std::string& error) {
-  master = hal::linux_backend::open_pty_master();
-  if (master < 0) {
-    error = "wire simulation: no pseudo terminal (/dev/ptmx): " + core::errno_string(errno);
-    return false;
-  }
-  if (::grantpt(master) != 0 || ::unlockpt(master) != 0) {
-    error = "wire simulation: pseudo terminal not unlocked: " + core::errno_string(errno);
-    return false;
-  }
-  char name[128];
-  if (::ptsname_r(master, name, sizeof name) != 0) {
-    error = "wire simulation: ptsname: " + core::errno_string(errno);
-    return false;
-  }
-  slave = name;
-  watch = ::open(name, O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (watch < 0) {
-    error = "wire simulation: " + slave + ": " + core::errno_string(errno);
-    return false;
-  }
-  // Raw from the start: an echoing line discipline would hand the device's bytes back to it.
-  termios t{};
-  if (::tcgetattr(watch, &t) != 0) {
-    error = "wire simulation: " + slave + ": not a terminal";
-    return false;
-  }
-  ::cfmakeraw(&t);
-  (void)::tcsetattr(watch, TCSANOW, &t);
-  return true;
-}
-
-void PtyPair::close() {
-  if (master >= 0) ::close(master);
-  if (watch >= 0) ::close(watch);
-  master = watch = -1;
-}
-
-bool PtyPair::write(const std::uint8_t* data, std::size_t n) {
-  std::size_t done = 0;
-  while (done < n) {
-    const ssize_t w = ::write(master, data + done, n - done);
-    if (w <= 0) {
-      if (w < 0 && errno == EINTR) continue;
-      return false;  // the slave's buffer is full: the rest is lost, as a UART would lose it
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  pollfd p{watch, POLLIN, 0};
-  (void)::poll(&p, 1, 20);
-  return true;
-}
-
-std::size_t PtyPair::read(std::uint8_t* data, std::size_t cap) {
-  const ssize_t r = ::read(master, data, cap);
-  return r > 0 ? static_cast<std::size_t>(r) : 0;
-}
-
 // ---------------------------------------------------------------------------- devices
 
 void WireSim::ScanAdapter::scan(std::uint64_t /*index*/, std::span<std::uint32_t> mm,
@@ -104,7 +44,10 @@ hal::LaserScanner* WireSim::add_scanner(core::Arena& arena, const hal::Clock& cl
   }
   Scanner& s = scanners_[scanner_count_];
   s.name = name;
-  if (!s.pty.open(error)) return nullptr;
+  if (!s.pty.open(error)) {
+    error = "wire simulation: " + error;
+    return nullptr;
+  }
   s.adapter.source = &source;
   s.adapter.body = &body;
   if (!s.adapter.ranges.init(arena, info.steps) || !s.adapter.ranges.resize(info.steps) ||
@@ -195,7 +138,10 @@ hal::SpinningLidar* WireSim::add_lidar(core::Arena& arena, const hal::Clock& clo
 hal::Imu* WireSim::add_imu(core::Arena& arena, const hal::Clock& clock, hal::sim::SimImu& source,
                            const hal::sim::SimBody& body, std::string& error) {
   ImuWire& w = imu_.emplace();
-  if (!w.pty.open(error)) return nullptr;
+  if (!w.pty.open(error)) {
+    error = "wire simulation: " + error;
+    return nullptr;
+  }
   w.device.emplace(hal::sim::SimMavlinkConfig{}, clock, source, body);
   w.port.emplace(w.pty.slave, 921600);
   hal::mavlink::MavlinkImuConfig mc;

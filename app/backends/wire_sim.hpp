@@ -17,6 +17,7 @@
 #include "strider/core/fixed_vector.hpp"
 #include "strider/hal/lidar/pcap.hpp"
 #include "strider/hal/linux/byte_streams.hpp"
+#include "strider/hal/linux/pty.hpp"
 #include "strider/hal/linux/udp_lidar.hpp"
 #include "strider/hal/mavlink/mavlink_imu.hpp"
 #include "strider/hal/scip/scip_scanner.hpp"
@@ -27,20 +28,6 @@
 namespace strider::app {
 
 class JsonWriter;
-
-// A pty pair in raw mode; the simulated device holds the master.
-struct PtyPair {
-  int master = -1;
-  int watch = -1;  // a second, never-read handle on the slave: poll() tells when bytes arrived
-  std::string slave;
-  [[nodiscard]] bool open(std::string& error);
-  void close();
-  // Writes device bytes and waits (at most 20 ms) until the slave can read them, so a lockstep
-  // run sees them in the same simulated millisecond. False when the slave's buffer is full.
-  bool write(const std::uint8_t* data, std::size_t n);
-  std::size_t read(std::uint8_t* data, std::size_t cap);  // host commands
-  ~PtyPair() { close(); }
-};
 
 class WireSim {
  public:
@@ -79,7 +66,7 @@ class WireSim {
   };
   struct Scanner {
     std::string name;
-    PtyPair pty;
+    hal::linux_backend::PtyPair pty;
     ScanAdapter adapter;
     std::optional<hal::sim::SimScipDevice> device;
     std::optional<hal::linux_backend::SerialPort> port;
@@ -100,7 +87,7 @@ class WireSim {
   };
   struct ImuWire {
     ImuWire();
-    PtyPair pty;
+    hal::linux_backend::PtyPair pty;
     std::optional<hal::sim::SimMavlinkDevice> device;
     std::optional<hal::linux_backend::SerialPort> port;
     std::optional<hal::mavlink::MavlinkImu> driver;

@@ -1,20 +1,13 @@
 // strider-robot: what the robot computer runs (docs/robot.md): `run` (a mission on the real
 // devices, or a simulated one), `ctl`, `version` and the bench tools, with the same options as
 // `strider`. It leaves out the dataset, training and evaluation commands and their libraries.
-#include <csignal>
 #include <cstdio>
 #include <string_view>
 
 #include "run_cli.hpp"
-#if STRIDER_ALLOC_COUNTER
-#include "strider/core/alloc_counter.hpp"
-#endif
+#include "signals.hpp"
 
 namespace {
-// Signal handlers can only touch flags; these two are the program's only globals.
-volatile std::sig_atomic_t g_stats_request = 0;
-volatile std::sig_atomic_t g_stop_request = 0;
-
 constexpr const char* kUsage =
     "usage: strider-robot <command> [options]\n"
     "\n"
@@ -29,20 +22,7 @@ constexpr const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
-  struct sigaction sa {};
-  sa.sa_handler = [](int) { g_stats_request = 1; };
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGUSR1, &sa, nullptr);
-  sa.sa_handler = [](int) { g_stop_request = 1; };
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-#if STRIDER_ALLOC_COUNTER
-  const strider::app::CliSignals signals{&g_stats_request, &g_stop_request,
-                                         &strider::core::g_count_allocations,
-                                         &strider::core::g_allocations};
-#else
-  const strider::app::CliSignals signals{&g_stats_request, &g_stop_request};
-#endif
+  const strider::app::CliSignals signals = strider::app::install_cli_signals();
   if (argc < 2 || strider::app::is_help(argv[1])) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;

@@ -2,6 +2,7 @@
 // The drive's counters in a report (the mission's and drive-test's alike).
 #include "drive_setup.hpp"
 #include "json_writer.hpp"
+#include "strider/hal/linux/socket_can.hpp"
 #include "strider/nav/safety_chain.hpp"
 
 namespace strider::app {
@@ -17,6 +18,32 @@ inline void write_chain_counters(JsonWriter& j, const nav::SafetyChain& chain) {
   j.end_object();
   j.field("enables", chain.enables());
   j.field("enables_refused", chain.enables_refused());
+}
+
+// A SocketCAN interface's counters (drive-test's report, the real robot's sensors section).
+inline void write_socketcan_counters(JsonWriter& j,
+                                     const hal::linux_backend::SocketCanCounters& c) {
+  j.begin_object("socketcan");
+  j.field("rx_frames", c.rx_frames);
+  j.field("tx_frames", c.tx_frames);
+  j.field("tx_would_block", c.tx_would_block);
+  j.field("tx_no_buffers", c.tx_no_buffers);
+  j.field("tx_errors", c.tx_errors);
+  j.field("rx_ring_full", c.rx_ring_full);
+  j.field("kernel_drops", c.kernel_drops);
+  j.field("error_frames", c.error_frames);
+  j.field("bus_off", c.bus_off);
+  j.field("error_warning", c.error_warning);
+  j.field("error_passive", c.error_passive);
+  j.field("restarted", c.restarted);
+  j.field("lost_arbitration", c.lost_arbitration);
+  j.field("bus_errors", c.bus_errors);
+  j.field("no_ack", c.no_ack);
+  j.field("controller_overflow", c.controller_overflow);
+  j.field("bad_reads", c.bad_reads);
+  j.field("link_down", c.link_down);
+  j.field("reopens", c.reopens);
+  j.end_object();
 }
 
 inline void write_protocol_counters(JsonWriter& j, const DriveMasters& masters,

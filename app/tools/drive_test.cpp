@@ -156,28 +156,7 @@ bool write_report(const std::string& path, Bench& b, const RobotConfig& rc, core
   // the stamps here monotonic.
   j.field("realtime_minus_monotonic_ns", static_cast<std::int64_t>(clock_offset));
   j.field("start_monotonic_ns", static_cast<std::int64_t>(t0));
-  const hal::linux_backend::SocketCanCounters c = b.devices.can().detailed();
-  j.begin_object("socketcan");
-  j.field("rx_frames", c.rx_frames);
-  j.field("tx_frames", c.tx_frames);
-  j.field("tx_would_block", c.tx_would_block);
-  j.field("tx_no_buffers", c.tx_no_buffers);
-  j.field("tx_errors", c.tx_errors);
-  j.field("rx_ring_full", c.rx_ring_full);
-  j.field("kernel_drops", c.kernel_drops);
-  j.field("error_frames", c.error_frames);
-  j.field("bus_off", c.bus_off);
-  j.field("error_warning", c.error_warning);
-  j.field("error_passive", c.error_passive);
-  j.field("restarted", c.restarted);
-  j.field("lost_arbitration", c.lost_arbitration);
-  j.field("bus_errors", c.bus_errors);
-  j.field("no_ack", c.no_ack);
-  j.field("controller_overflow", c.controller_overflow);
-  j.field("bad_reads", c.bad_reads);
-  j.field("link_down", c.link_down);
-  j.field("reopens", c.reopens);
-  j.end_object();
+  write_socketcan_counters(j, b.devices.can().detailed());
   write_protocol_counters(j, b.masters, m);
   j.begin_array("drives");
   for (std::size_t i = 0; i < m.drive_count(); ++i) {

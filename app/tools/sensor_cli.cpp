@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "linux_backend.hpp"
 #include "strider/app/config.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/log.hpp"
@@ -26,6 +27,7 @@
 #include "strider/hal/lidar/packets.hpp"
 #include "strider/hal/linux/byte_streams.hpp"
 #include "strider/hal/linux/linux_clock.hpp"
+#include "strider/hal/linux/pty.hpp"
 #include "strider/hal/linux/thread_priority.hpp"
 #include "strider/hal/linux/udp_lidar.hpp"
 #include "strider/hal/linux/usb.hpp"
@@ -602,21 +604,17 @@ int check_rgbd(const Options& o, std::FILE* out, std::FILE* err, const CliSignal
   if (o.depth_format != "Z16" && o.depth_format != "Y16")
     return usage(err, "sensor-check", "--depth-format needs Z16 or Y16");
   hal::linux_backend::LinuxClock clock;
-  hal::linux_backend::V4l2RgbdConfig cfg;
-  cfg.color.device = o.device;
-  cfg.color.width = cfg.depth.width = cfg.intrinsics.width = static_cast<std::uint32_t>(o.width);
-  cfg.color.height = cfg.depth.height = cfg.intrinsics.height =
-      static_cast<std::uint32_t>(o.height);
-  cfg.depth.device = o.depth;
   if (o.format != "YUYV" && o.format != "MJPG")
     return usage(err, "sensor-check", "rgbd --format needs YUYV or MJPG");
-  cfg.color.formats[0] =
-      o.format == "MJPG" ? hal::linux_backend::kFourccMjpg : hal::linux_backend::kFourccYuyv;
-  cfg.color.formats[1] = 0;
-  cfg.depth.formats[0] =
-      o.depth_format == "Z16" ? hal::linux_backend::kFourccZ16 : hal::linux_backend::kFourccY16;
-  cfg.depth.formats[1] = 0;
-  cfg.pair_tolerance = static_cast<core::TimeNs>(o.pair_ms * 1e6);
+  RgbdConfig rc;
+  rc.device = o.device;
+  rc.depth_device = o.depth;
+  rc.color_format = o.format;
+  rc.depth_format = o.depth_format;
+  rc.width = static_cast<std::uint32_t>(o.width);
+  rc.height = static_cast<std::uint32_t>(o.height);
+  rc.pair_ms = o.pair_ms;
+  const hal::linux_backend::V4l2RgbdConfig cfg = v4l2_rgbd_config(rc);
   hal::linux_backend::V4l2RgbdCamera cam(cfg, clock);
   core::Arena arena("sensor-check");
   if (const core::Status s = cam.init(arena); !s.is_ok()) {
@@ -839,27 +837,22 @@ class RestingImu final : public hal::Imu {
   core::TimeNs next_;
 };
 
-// The device end of a link: a new pty (path printed) or a given tty, in raw mode.
-int open_device_end(const Options& o, const char* kind, std::FILE* out, std::FILE* err) {
+// The device end of a link: a new pty (path printed; the pair keeps a handle on the slave so it
+// never hangs up between two openings of the driver) or a given tty, in raw mode. The returned
+// descriptor is the caller's to close.
+int open_device_end(const Options& o, const char* kind, std::FILE* out, std::FILE* err,
+                    hal::linux_backend::PtyPair& pty) {
   int fd = -1;
   std::string path;
   if (o.tty.empty()) {
-    fd = hal::linux_backend::open_pty_master();
-    char name[128];
-    if (fd < 0 || ::grantpt(fd) != 0 || ::unlockpt(fd) != 0 ||
-        ::ptsname_r(fd, name, sizeof name) != 0) {
-      std::fprintf(err, "strider sim-sensor: no pseudo terminal\n");
+    std::string why;
+    if (!pty.open(why)) {
+      std::fprintf(err, "strider sim-sensor: %s\n", why.c_str());
       return -1;
     }
-    path = name;
-    // Raw on the slave side too, through a second handle kept open (so the pty never hangs up
-    // between two openings of the driver).
-    const int keep = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    termios t{};
-    if (keep >= 0 && ::tcgetattr(keep, &t) == 0) {
-      ::cfmakeraw(&t);
-      (void)::tcsetattr(keep, TCSANOW, &t);
-    }
+    path = pty.slave;
+    fd = pty.master;
+    pty.master = -1;  // handed over
   } else {
     path = o.tty;
     fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
@@ -1040,20 +1033,21 @@ int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE*
     std::fprintf(err, "strider sim-sensor: warning: SCHED_FIFO refused; normal scheduling\n");
   }
   hal::linux_backend::LinuxClock clock;
+  hal::linux_backend::PtyPair pty;  // the device end's pty, when no --tty is given
   if (kind == "scip" && !o.ffs.empty()) {
     Room room;
     hal::sim::SimScipDevice dev({}, clock, &room);
     return serve_scip_ffs(o.ffs, dev, clock, o.seconds, signals, out, err);
   }
   if (kind == "scip") {
-    const int fd = open_device_end(o, "scip", out, err);
+    const int fd = open_device_end(o, "scip", out, err, pty);
     if (fd < 0) return 1;
     Room room;
     hal::sim::SimScipDevice dev({}, clock, &room);
     return serve(fd, o.tty, dev, o.seconds, signals, clock);
   }
   if (kind == "mavlink") {
-    const int fd = open_device_end(o, "mavlink", out, err);
+    const int fd = open_device_end(o, "mavlink", out, err, pty);
     if (fd < 0) return 1;
     RestingImu imu(clock);
     hal::sim::SimBody body;
