@@ -1,6 +1,6 @@
 strider_module(nav
   SOURCES src/command_limiter.cpp src/route_follower.cpp src/safety_chain.cpp src/costmap.cpp
-          src/global_planner.cpp src/dwa.cpp src/navigator.cpp
+          src/global_planner.cpp src/dwa.cpp src/navigator.cpp src/semantic.cpp
   PUBLIC_DEPS strider::hal)
 # Per-cell inner loops (inflation, search, trajectory scoring).
 set_source_files_properties(src/costmap.cpp src/global_planner.cpp src/dwa.cpp

@@ -26,7 +26,7 @@ namespace strider::app {
 
 class JsonWriter;
 class SimBackend;
-struct EventLog;
+class EventLog;
 struct NavTask;
 struct DriveTask;
 

@@ -298,7 +298,7 @@ void write_stream(JsonWriter& j, const Parts& p) {
   if (p.stair_task.ring != nullptr) {
     // The RGB-D stair detector (docs/perception.md, "RGB-D stairs").
     const StairVisionTask& t = p.stair_task;
-    const CameraStairMerge& cm = p.chunk_task.camera_stairs;
+    const perception::ChunkCounters cm = p.chunk_task.pipeline.counters();
     j.begin_object("stair_vision");
     j.field("variant", perception::to_string(t.classifier.variant()));
     j.field("rule", perception::to_string(t.classifier.rule()));
@@ -312,9 +312,9 @@ void write_stream(JsonWriter& j, const Parts& p) {
     j.field("unprojected", t.unprojected);
     j.field("implausible", t.implausible);
     j.field("handoff_drops", t.handoff_drops);
-    j.field("merged", cm.merged);
-    j.field("new_stairs", cm.new_stairs);
-    j.field("list_full", cm.list_full);
+    j.field("merged", cm.camera_merged);
+    j.field("new_stairs", cm.camera_new_stairs);
+    j.field("list_full", cm.camera_list_full);
     j.field("refuted_by_lidar", p.structures.camera_refuted());
     j.field("groups_depth_rejected", t.vision.depth_rejected());
     j.end_object();

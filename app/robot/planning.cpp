@@ -5,70 +5,19 @@
 
 namespace strider::app {
 
-void MapFeed::push(const perception::ScanProjector& projector, const core::Vec3& origin) {
-  const auto& pts = projector.points();
-  for (std::size_t k = 0; k < pts.size(); ++k) {
-    const perception::WorldPoint& w = pts[k];
-    const MapSample s{static_cast<float>(origin.x),
-                      static_cast<float>(origin.y),
-                      static_cast<float>(origin.z),
-                      w.x,
-                      w.y,
-                      w.z,
-                      static_cast<std::uint8_t>(k == 0 ? 1 : 0)};
-    if (!ring.try_push(s)) {
-      dropped.fetch_add(pts.size() - k, std::memory_order_relaxed);
-      return;
-    }
-  }
-  pushed.fetch_add(pts.size(), std::memory_order_relaxed);
-}
-
-void MapFeed::push_depth(const hal::RgbdFrame& frame, const hal::CameraIntrinsics& in,
-                         const core::Pose3& world_from_camera, std::uint32_t stride,
-                         float max_range) {
-  const core::Vec3 o = world_from_camera.t;
-  bool first = true;
-  std::uint64_t n = 0;
-  for (std::uint32_t v = stride / 2; v < in.height; v += stride) {
-    for (std::uint32_t u = stride / 2; u < in.width; u += stride) {
-      const std::uint16_t raw = frame.depth[static_cast<std::size_t>(v) * in.width + u];
-      if (raw == 0) continue;
-      const float z = static_cast<float>(raw) * in.depth_scale;
-      if (z > max_range) continue;
-      // Optical (x right, y down, z forward) to the camera body (x forward, y left, z up).
-      const double xo = (static_cast<float>(u) - in.cx) * z / in.fx;
-      const double yo = (static_cast<float>(v) - in.cy) * z / in.fy;
-      const core::Vec3 w = world_from_camera.apply({z, -xo, -yo});
-      const MapSample s{static_cast<float>(o.x),
-                        static_cast<float>(o.y),
-                        static_cast<float>(o.z),
-                        static_cast<float>(w.x),
-                        static_cast<float>(w.y),
-                        static_cast<float>(w.z),
-                        static_cast<std::uint8_t>(first ? 1 : 0)};
-      if (!ring.try_push(s)) {
-        dropped.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-      first = false;
-      ++n;
-    }
-  }
-  pushed.fetch_add(n, std::memory_order_relaxed);
-}
-
 void PerceptionOut::publish(const perception::StructureMap& structures, std::uint32_t version) {
-  SemanticSnapshot s;
+  nav::SemanticSnapshot s;
   s.version = version;
-  for (std::size_t i = 0; i < structures.stair_count() && s.count < SemanticSnapshot::kMax; ++i) {
+  for (std::size_t i = 0; i < structures.stair_count() && s.count < nav::SemanticSnapshot::kMax;
+       ++i) {
     const perception::Stairs& st = structures.stairs()[i];
     if (!perception::confirmed(st, camera_confirm_frames)) continue;
     s.items[s.count++] = {static_cast<float>(st.x),     static_cast<float>(st.y),
                           static_cast<float>(st.yaw),   static_cast<float>(st.length),
                           static_cast<float>(st.width), 1};
   }
-  for (std::size_t i = 0; i < structures.door_count() && s.count < SemanticSnapshot::kMax; ++i) {
+  for (std::size_t i = 0; i < structures.door_count() && s.count < nav::SemanticSnapshot::kMax;
+       ++i) {
     const perception::Door& d = structures.doors()[i];
     // The opening: the door's width along the wall, through the wall's thickness.
     s.items[s.count++] = {static_cast<float>(d.x),
@@ -79,30 +28,6 @@ void PerceptionOut::publish(const perception::StructureMap& structures, std::uin
                           0};
   }
   semantic.store(s);
-}
-
-void apply_semantic(const SemanticSnapshot& s, bool climbs_stairs, nav::Costmap& map) {
-  map.clear_semantic();
-  const double res = map.resolution();
-  for (std::size_t k = 0; k < s.count; ++k) {
-    const SemanticItem& it = s.items[k];
-    if (it.stairs != 0 && climbs_stairs) continue;
-    const std::uint8_t v = it.stairs != 0 ? nav::kSemanticLethal : nav::kSemanticPassable;
-    // Stairs grow by a margin; a door stays its own opening.
-    const double hl = 0.5 * it.length + (it.stairs != 0 ? 0.1 : 0.0);
-    const double hw = 0.5 * it.width + (it.stairs != 0 ? 0.1 : 0.0);
-    const double c = std::cos(it.yaw), sn = std::sin(it.yaw);
-    const double r = std::hypot(hl, hw);
-    for (int gy = map.cell_y(it.y - r); gy <= map.cell_y(it.y + r); ++gy) {
-      for (int gx = map.cell_x(it.x - r); gx <= map.cell_x(it.x + r); ++gx) {
-        const double dx = map.world_x(gx) - it.x, dy = map.world_y(gy) - it.y;
-        if (std::fabs(c * dx + sn * dy) <= hl + 0.5 * res &&
-            std::fabs(-sn * dx + c * dy) <= hw + 0.5 * res) {
-          map.set_semantic(gx, gy, v);
-        }
-      }
-    }
-  }
 }
 
 // The local costmap's static and semantic layers follow the global map over its window.
@@ -129,7 +54,7 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
 
   const auto range2 = static_cast<float>(config.obstacle_range * config.obstacle_range);
   const auto trace = static_cast<float>(config.raytrace_range);
-  MapSample s;
+  perception::MapSample s;
   std::size_t n = 0;
   while (n < config.max_samples_per_cycle && feed->ring.try_pop(s)) {
     ++n;
@@ -171,10 +96,10 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
                                                        : nav::kCostUnknown);
     }
   }
-  const SemanticSnapshot snap = perception->semantic.load();
+  const nav::SemanticSnapshot snap = perception->semantic.load();
   if (snap.version != semantic_version_) {
     semantic_version_ = snap.version;
-    apply_semantic(snap, config.climbs_stairs, *global);
+    nav::apply_semantic(snap, config.climbs_stairs, *global);
     ++semantic_updates;
   }
   sync_local();
@@ -187,7 +112,7 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
 
 void PlanningTask::run_navigation(core::TimeNs now) {
   if (!have_pose_) {
-    out.store(PlanCommand{{}, now, 1});
+    out.store(nav::PlanCommand{{}, now, 1});
     return;
   }
   // Back-pressure: more chunks waiting than the bound slows the robot until the queue drains
@@ -249,7 +174,8 @@ void PlanningTask::run_navigation(core::TimeNs now) {
     gs.y = navigator->goal(navigator->current()).y;
   }
   goal_out.store(gs);
-  out.store(PlanCommand{o.command, now, static_cast<std::uint8_t>(o.stop || !o.active ? 1 : 0)});
+  out.store(
+      nav::PlanCommand{o.command, now, static_cast<std::uint8_t>(o.stop || !o.active ? 1 : 0)});
   done.store(navigator->done(), std::memory_order_release);
 }
 

@@ -17,7 +17,9 @@
 #include "strider/hal/pose_source.hpp"
 #include "strider/hal/rgbd_camera.hpp"
 #include "strider/nav/costmap.hpp"
+#include "strider/nav/messages.hpp"
 #include "strider/nav/navigator.hpp"
+#include "strider/perception/map_feed.hpp"
 #include "strider/perception/occupancy_map.hpp"
 #include "strider/perception/pose_history.hpp"
 #include "strider/perception/scan_projector.hpp"
@@ -25,57 +27,13 @@
 
 namespace strider::app {
 
-// One registered point and the sensor origin it was seen from.
-struct MapSample {
-  float ox, oy, oz;
-  float x, y, z;
-  std::uint8_t sweep_start;  // the first point of a scan / frame: a new sweep
-};
-
-// Points from the perception group to the planning group. Full: the rest of the batch is
-// dropped and counted (the maps catch up from the next scans).
-struct MapFeed {
-  core::SpscRing<MapSample> ring;
-  std::atomic<std::uint64_t> dropped{0};
-  std::atomic<std::uint64_t> pushed{0};
-  [[nodiscard]] bool init(core::Arena& arena, std::size_t capacity) {
-    return ring.init(arena, capacity);
-  }
-  // A projected scan, seen from `origin`.
-  void push(const perception::ScanProjector& projector, const core::Vec3& origin);
-  // A depth frame: every `stride`-th pixel, through the camera pose at the frame's time.
-  void push_depth(const hal::RgbdFrame& frame, const hal::CameraIntrinsics& in,
-                  const core::Pose3& world_from_camera, std::uint32_t stride, float max_range);
-};
-
-// Doors and stairs for the semantic layer, as the perception group last published them.
-struct SemanticItem {
-  float x, y, yaw, length, width;
-  std::uint8_t stairs;  // 1 stairs, 0 a door
-};
-struct SemanticSnapshot {
-  static constexpr std::size_t kMax = 48;
-  std::uint32_t count = 0;
-  std::uint32_t version = 0;
-  SemanticItem items[kMax] = {};
-};
-// What the perception group hands the planning group besides points.
+// What the perception group hands the planning group besides points: its doors and stairs
+// as the navigation stack's semantic snapshot (the one place that knows both types).
 struct PerceptionOut {
-  core::SeqLock<SemanticSnapshot> semantic;
+  core::SeqLock<nav::SemanticSnapshot> semantic;
   std::atomic<std::uint32_t> queued_chunks{0};
   std::uint32_t camera_confirm_frames = 3;  // set at init (perception.stair_vision)
   void publish(const perception::StructureMap& structures, std::uint32_t version);
-};
-
-// Writes the snapshot into the costmap's semantic layer (cleared first): stairs lethal, grown
-// by 0.1 m, unless the robot climbs them; each door's opening passable.
-void apply_semantic(const SemanticSnapshot& s, bool climbs_stairs, nav::Costmap& map);
-
-// The planner's command for the control group.
-struct PlanCommand {
-  nav::VelocityCommand command{};
-  core::TimeNs stamp = -1;
-  std::uint8_t stop = 1;  // hold the robot (no goal in progress)
 };
 
 struct PlanningConfig {
@@ -90,7 +48,7 @@ struct PlanningConfig {
 // Mapping and costmaps (task "mapping"), then the navigator (task "local_plan").
 struct PlanningTask {
   PlanningConfig config{};
-  MapFeed* feed = nullptr;
+  perception::MapFeed* feed = nullptr;
   PerceptionOut* perception = nullptr;
   perception::OccupancyMapper* mapper = nullptr;
   nav::Costmap* global = nullptr;
@@ -103,7 +61,7 @@ struct PlanningTask {
   // A loaded map (mission.map) on the mapper's lattice: the static layer where the robot has
   // not decided a cell itself. Empty: none.
   core::FixedVector<std::uint8_t> prior;
-  core::SeqLock<PlanCommand> out;
+  core::SeqLock<nav::PlanCommand> out;
   std::atomic<bool> done{false};  // every goal settled (reached or infeasible)
   // The operator's goals and cancels (strider ctl), taken at the start of each cycle.
   core::SpscRing<GoalRequest>* requests = nullptr;

@@ -164,12 +164,9 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
               config_.params.file.c_str());
     return false;
   }
-  p.chunk_task.stream = &p.stream;
-  p.chunk_task.history = &p.pose_history;
-  p.chunk_task.detector = &p.detector;
+  p.chunk_task.pipeline.bind(
+      {&p.stream, &p.pose_history, &p.detector, &p.structures, &p.labeler, &p.host_clock});
   p.chunk_task.structures = &p.structures;
-  p.chunk_task.labeler = &p.labeler;
-  p.chunk_task.cpu_clock = &p.host_clock;
   for (std::size_t i = 0; i < p.scan_task.count; ++i) {
     p.scan_task.slots[i].gate.configure(config_.params.streaming.scanner_gate);
   }
@@ -208,7 +205,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       if (sv.rule_set) p.stair_task.classifier.set_rule(sv.rule, sv.margin);
       p.camera_task.stairs = &p.stair_ring;
       p.stair_task.ring = &p.stair_ring;
-      p.chunk_task.camera_stairs.detections = &p.stair_task.detections;
+      p.chunk_task.pipeline.set_camera_stairs(&p.stair_task.detections);
       p.perception_out.camera_confirm_frames = sv.confirm_frames;
     }
   }
@@ -461,11 +458,11 @@ std::uint64_t Runtime::chunks_completed() const {
 }
 
 std::vector<Runtime::ChunkWork> Runtime::chunk_work() const {
-  const ChunkTask& t = parts_->chunk_task;
+  const perception::ChunkPipeline& t = parts_->chunk_task.pipeline;
   std::vector<ChunkWork> out;
-  const std::size_t n = std::min(t.timing_count, ChunkTask::kTimings);
-  for (std::size_t i = t.timing_count - n; i < t.timing_count; ++i) {
-    const ChunkTiming& c = t.timings[i % ChunkTask::kTimings];
+  const std::size_t n = std::min(t.timing_count(), perception::ChunkPipeline::kTimings);
+  for (std::size_t i = t.timing_count() - n; i < t.timing_count(); ++i) {
+    const perception::ChunkTiming& c = t.timing(i);
     out.push_back({static_cast<double>(c.build_ns) * 1e-3, static_cast<double>(c.detect_ns) * 1e-3,
                    static_cast<double>(c.label_ns) * 1e-3, c.fits});
   }
@@ -473,7 +470,7 @@ std::vector<Runtime::ChunkWork> Runtime::chunk_work() const {
 }
 
 std::uint64_t Runtime::structure_searches() const {
-  return parts_->chunk_task.detections;
+  return parts_->chunk_task.pipeline.counters().detections;
 }
 
 std::size_t Runtime::doors_found() const {

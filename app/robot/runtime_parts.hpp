@@ -68,7 +68,7 @@ struct Runtime::Parts {
   nav::GlobalPlanner planner;
   nav::DwaPlanner dwa;
   nav::Navigator navigator;
-  MapFeed map_feed;
+  perception::MapFeed map_feed;
   PerceptionOut perception_out;
   PlanningTask planning_task;
   // Operator control (robot file control.socket).

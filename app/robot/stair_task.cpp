@@ -107,21 +107,4 @@ void StairVisionTask::run(core::TimeNs /*now*/) {
   ring->pop();
 }
 
-bool CameraStairMerge::drain(perception::StructureMap& map, core::TimeNs now) {
-  if (detections == nullptr) return false;
-  bool changed = false;
-  perception::Stairs s;
-  while (detections->try_pop(s)) {
-    const std::size_t before = map.stair_count();
-    if (map.merge(s, perception::kSeenByCamera, now) < 0) {
-      ++list_full;
-      continue;
-    }
-    ++merged;
-    if (map.stair_count() > before) ++new_stairs;
-    changed = true;
-  }
-  return changed;
-}
-
 }  // namespace strider::app

@@ -76,13 +76,4 @@ struct StairVisionTask {
   void run(core::TimeNs now);
 };
 
-// The perception group's side: merges the camera's flights into the structure map and
-// republishes it for the semantic layer.
-struct CameraStairMerge {
-  core::SpscRing<perception::Stairs>* detections = nullptr;
-  std::uint64_t merged = 0, new_stairs = 0, list_full = 0;
-  // Returns true when the map changed.
-  bool drain(perception::StructureMap& map, core::TimeNs now);
-};
-
 }  // namespace strider::app

@@ -132,56 +132,10 @@ void PoseFeedTask::run(core::TimeNs /*now*/) {
 }
 
 void ChunkTask::run(core::TimeNs now) {
-  if (history->size() == 0) return;
-  const core::Pose2 p = history->at(history->newest_stamp());
-  if (out != nullptr) {
-    // Chunks the robot has left behind that wait to be built, plus the one in hand: the
-    // planner's back-pressure input.
-    const std::size_t queued = stream->chunker().due(p.x, p.y) +
-                               (stream->chunk_in_progress() || stage != Stage::kChunking ? 1 : 0);
-    out->queued_chunks.store(static_cast<std::uint32_t>(queued), std::memory_order_relaxed);
-  }
-  if (camera_stairs.drain(*structures, now) && out != nullptr) {
-    out->publish(*structures, ++published);
-  }
-  const core::TimeNs t0 = cpu_clock != nullptr ? cpu_clock->now() : 0;
-  auto took = [&] { return cpu_clock != nullptr ? cpu_clock->now() - t0 : 0; };
-  switch (stage) {
-    case Stage::kDetect:
-      detector->build_histograms(stream->rolling());
-      detector->detect();
-      structures->update(*detector, now);
-      {
-        const perception::RollingGrid& g = stream->rolling();
-        (void)structures->refute_camera_only(g.box(0, g.nx(), 0, g.ny()), 1.0);
-      }
-      if (out != nullptr) out->publish(*structures, ++published);
-      labeler->enqueue(*structures, stream->static_grid());
-      ++detections;
-      current.detect_ns = took();
-      stage = Stage::kLabel;
-      return;
-    case Stage::kLabel: {
-      // As many cycles as the regions need, each looking at a bounded number of points.
-      const bool done = labeler->step(*stream, stream->params().chunk_step.max_refill_points);
-      current.label_ns += took();
-      if (!done) return;
-      timings[timing_count++ % kTimings] = current;
-      stage = Stage::kChunking;
-      return;
-    }
-    case Stage::kChunking:
-      break;
-  }
-  // A completed chunk is read from the stream (last_chunk) and handed to the detector.
-  const bool was_building = stream->chunk_in_progress();
-  const bool done = stream->update(p.x, p.y, now);
-  if (!was_building && (done || stream->chunk_in_progress())) current = ChunkTiming{};
-  if (was_building || done || stream->chunk_in_progress()) current.build_ns += took();
-  if (done && detector != nullptr) {
-    current.fits = stream->last_chunk().fits;
-    stage = Stage::kDetect;
-  }
+  const perception::ChunkPipeline::Step st = pipeline.step(now);
+  if (!st.have_pose || out == nullptr) return;
+  out->queued_chunks.store(static_cast<std::uint32_t>(st.queued), std::memory_order_relaxed);
+  if (st.changed) out->publish(*structures, ++published);
 }
 
 void ScanTask::run(core::TimeNs now) {
@@ -557,7 +511,7 @@ void NavTask::run(core::TimeNs now) {
   if (plan != nullptr) {
     // The planning group's command, passed on only when it is new: a planner that stops
     // producing lets the limiter's command timeout stop the robot.
-    const PlanCommand c = plan->load();
+    const nav::PlanCommand c = plan->load();
     if (c.stamp <= plan_stamp) return;
     plan_stamp = c.stamp;
     if (silenced.load(std::memory_order_relaxed)) {

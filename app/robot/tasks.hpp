@@ -27,6 +27,7 @@
 #include "strider/nav/route_follower.hpp"
 #include "strider/nav/safety_chain.hpp"
 #include "strider/nav/skid_steer.hpp"
+#include "strider/perception/chunk_pipeline.hpp"
 #include "strider/perception/depth_summary.hpp"
 #include "strider/perception/hit_grid.hpp"
 #include "strider/perception/pose_history.hpp"
@@ -130,34 +131,14 @@ struct PoseFeedTask {
   void run(core::TimeNs now);
 };
 
-// Path-driven chunking: moves the rolling grid to the next chunk when the robot has left it.
-struct ChunkTiming {
-  core::TimeNs build_ns = 0, detect_ns = 0, label_ns = 0;
-  std::uint32_t fits = 0;
-};
-
-// Chunking and, once a chunk is complete, structure detection on it (next cycle) and the
-// labelling of the points of what it found (the cycle after), so no cycle does all three.
+// The perception group's chunk pipeline (perception::ChunkPipeline: chunking, detection,
+// labelling, the camera's flights), publishing the structures to the planner when they change.
 struct ChunkTask {
-  perception::StreamMap* stream = nullptr;
-  perception::PoseHistory* history = nullptr;
-  perception::StructureDetector* detector = nullptr;
-  perception::StructureMap* structures = nullptr;
-  perception::StructureLabeler* labeler = nullptr;
-  const hal::Clock* cpu_clock = nullptr;  // host time, for the per-chunk work figures
-  PerceptionOut* out = nullptr;           // structures and queue length for the planner
+  perception::ChunkPipeline pipeline;
+  const perception::StructureMap* structures = nullptr;  // the pipeline's, published
+  PerceptionOut* out = nullptr;  // structures and queue length for the planner
   std::uint32_t published = 0;
-  CameraStairMerge camera_stairs;  // flights the RGB-D stair detector found
-  enum class Stage : std::uint8_t { kChunking, kDetect, kLabel };
-  Stage stage = Stage::kChunking;
-  std::uint64_t detections = 0;  // chunks the detector ran on
-  // Host time each chunk took: building it (refill and fit steps), detection, labelling. The
-  // last kTimings chunks are kept (the benchmark reads them; host time is not in the report).
-  static constexpr std::size_t kTimings = 512;
-  ChunkTiming timings[kTimings] = {};
-  std::size_t timing_count = 0;  // chunks timed in all
-  ChunkTiming current{};
-  [[nodiscard]] bool idle() const { return stage == Stage::kChunking && stream->drained(); }
+  [[nodiscard]] bool idle() const { return pipeline.idle(); }
   void run(core::TimeNs now);
 };
 
@@ -184,7 +165,7 @@ struct ScanTask {
   perception::StreamMap* stream = nullptr;
   perception::ScanProjector projector;
   perception::HitGrid* map = nullptr;
-  MapFeed* feed = nullptr;  // the planning group's mapping input (goal navigation)
+  perception::MapFeed* feed = nullptr;  // the planning group's mapping input (goal navigation)
   EventLog* events = nullptr;
   std::uint64_t read_errors = 0;
   std::uint64_t no_pose = 0;  // scans before the first pose: nothing to register them with
@@ -224,7 +205,7 @@ struct CameraTask {
   core::FixedVector<std::uint8_t> color;
   core::FixedVector<std::uint16_t> depth;
   perception::DepthSummary last{};
-  MapFeed* feed = nullptr;  // depth points for the maps (goal navigation)
+  perception::MapFeed* feed = nullptr;  // depth points for the maps (goal navigation)
   const perception::PoseHistory* history = nullptr;
   core::Pose3 mount{};
   std::uint32_t depth_stride = 8;
@@ -376,7 +357,7 @@ struct NavTask {
   bool done_logged = false;
   std::atomic<bool> silenced{false};  // a fault: commands held back (a hung planner)
   // Goal navigation: the planning group's command replaces the route follower.
-  const core::SeqLock<PlanCommand>* plan = nullptr;
+  const core::SeqLock<nav::PlanCommand>* plan = nullptr;
   core::TimeNs plan_stamp = -1;
   std::uint64_t silenced_cycles = 0;
 

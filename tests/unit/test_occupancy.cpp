@@ -257,10 +257,10 @@ TEST(SemanticLayer, StairsAreLethalUnlessClimbableAndDoorsPassable) {
     cp.nx = cp.ny = 120;
     nav::Costmap map;
     ASSERT_TRUE(map.init(arena, cp));
-    SemanticSnapshot s;
+    nav::SemanticSnapshot s;
     s.items[s.count++] = {2.0F, 2.0F, 0.0F, 1.4F, 1.0F, 1};         // a flight, 1.4 x 1.0 m
     s.items[s.count++] = {4.5F, 4.0F, 1.5707963F, 0.9F, 0.35F, 0};  // a door in a wall along y
-    apply_semantic(s, climbs, map);
+    nav::apply_semantic(s, climbs, map);
     (void)map.update();
     EXPECT_EQ(map.cost_at(2.0, 2.0), climbs ? nav::kCostUnknown : nav::kCostLethal);
     EXPECT_EQ(map.cost_at(2.75, 2.55), climbs ? nav::kCostUnknown : nav::kCostLethal);  // margin
@@ -270,8 +270,8 @@ TEST(SemanticLayer, StairsAreLethalUnlessClimbableAndDoorsPassable) {
     EXPECT_EQ(map.cost_at(4.5, 4.6), nav::kCostUnknown);
     EXPECT_EQ(map.cost_at(4.8, 4.0), nav::kCostUnknown);  // beyond the wall's thickness
     // A new snapshot replaces the old one.
-    SemanticSnapshot empty;
-    apply_semantic(empty, climbs, map);
+    nav::SemanticSnapshot empty;
+    nav::apply_semantic(empty, climbs, map);
     (void)map.update();
     EXPECT_EQ(map.cost_at(2.0, 2.0), nav::kCostUnknown);
     EXPECT_EQ(map.cost_at(4.5, 4.0), nav::kCostUnknown);
