@@ -11,7 +11,7 @@ strider_module(app
   SOURCES robot/scheduler.cpp robot/tasks.cpp robot/runtime.cpp robot/planning.cpp
           robot/stair_task.cpp robot/drive_setup.cpp robot/drive_stack.cpp robot/control.cpp
           backends/sim_backend.cpp backends/wire_sim.cpp backends/linux_backend.cpp
-          config/config.cpp
+          config/config.cpp config/robot_config.cpp config/params_config.cpp config/world_config.cpp
           report/report.cpp report/nav_report.cpp report/map.cpp report/map_io.cpp
           report/image_file.cpp
   PUBLIC_DEPS strider::hal strider::hal_sim strider::perception strider::nav
@@ -24,7 +24,7 @@ target_include_directories(strider_app PRIVATE ${STRIDER_APP_PRIVATE_DIRS})
 # checks and simulated sensors, the drive bench, maps from keyframes, the control client. The
 # robot program does not depend on them.
 add_library(strider_tools STATIC
-  tools/lidar_cli.cpp tools/map_cli.cpp tools/sensor_cli.cpp tools/ffs_gadget.cpp
+  tools/lidar_cli.cpp tools/map_cli.cpp tools/sensor_options.cpp tools/sensor_check.cpp tools/sim_sensor.cpp tools/ffs_gadget.cpp
   tools/stair_dataset.cpp tools/stairs_cli.cpp tools/eval.cpp tools/drive_test.cpp
   tools/ctl.cpp cli/cli.cpp cli/run_cli.cpp)
 add_library(strider::tools ALIAS strider_tools)

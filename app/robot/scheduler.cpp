@@ -15,13 +15,6 @@
 
 namespace strider::app {
 
-void ErrorText::set(const char* fmt, ...) {
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(text, sizeof text, fmt, args);
-  va_end(args);
-}
-
 Scheduler::~Scheduler() {
   stop();
 }

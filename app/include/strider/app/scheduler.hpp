@@ -16,6 +16,8 @@
 #include <span>
 #include <thread>
 
+#include "strider/core/error_text.hpp"
+
 #include "strider/core/time.hpp"
 #include "strider/hal/clock.hpp"
 
@@ -78,14 +80,7 @@ class TaskObserver {
   virtual void on_run(std::size_t task, TimeNs activation, TimeNs exec_time) = 0;
 };
 
-struct ErrorText {
-  char text[256] = {0};
-  void set(const char* fmt, ...)
-#if defined(__GNUC__)
-      __attribute__((format(printf, 2, 3)))
-#endif
-      ;
-};
+using core::ErrorText;  // strider/core/error_text.hpp
 
 struct RealtimeOptions {
   bool lock_memory = true;

@@ -47,9 +47,9 @@ class ChunkPipeline {
     const hal::Clock* cpu_clock = nullptr;  // host time, for the per-chunk work figures
   };
   struct Step {
-    bool changed = false;     // the structure map changed: republish it
-    std::size_t queued = 0;   // chunks left behind and waiting, plus the one in hand
-    bool have_pose = false;   // nothing ran before the first pose
+    bool changed = false;    // the structure map changed: republish it
+    std::size_t queued = 0;  // chunks left behind and waiting, plus the one in hand
+    bool have_pose = false;  // nothing ran before the first pose
   };
   void bind(const Parts& parts) { p_ = parts; }
   void set_camera_stairs(core::SpscRing<Stairs>* detections) { camera_.detections = detections; }
