@@ -232,7 +232,6 @@ inline std::string optional_string(Reader& r, const char* key) {
   return r.has(key) ? r.string(key) : (r.mark(key), std::string());
 }
 
-
 inline std::array<double, 2> read_xy(const Reader& r, const YAML::Node& n, const std::string& key) {
   double x = 0, y = 0;
   if (!n.IsSequence() || n.size() != 2 || !YAML::convert<double>::decode(n[0], x) ||
@@ -256,7 +255,6 @@ void each(Reader& parent, const char* key, std::size_t max_len, Fn fn) {
     r.finish();
   }
 }
-
 
 // Each file kind's reader (robot_config.cpp, params_config.cpp, world_config.cpp).
 RobotConfig read_robot(const std::string& file);

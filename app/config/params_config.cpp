@@ -397,7 +397,6 @@ ParamsConfig read_params(const std::string& file) {
   return p;
 }
 
-
 }  // namespace config_detail
 
 ParamsConfig load_params(const std::string& path) {

@@ -274,7 +274,6 @@ RobotConfig read_robot(const std::string& file) {
   return rc;
 }
 
-
 }  // namespace config_detail
 
 RobotConfig load_robot(const std::string& path) {

@@ -100,7 +100,6 @@ WorldConfig read_world(const std::string& file) {
   return w;
 }
 
-
 }  // namespace config_detail
 
 WorldConfig load_world(const std::string& path) {

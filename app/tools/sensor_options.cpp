@@ -58,7 +58,6 @@ const char* const kSimUsage =
     "  mavlink  a flight controller at rest: HEARTBEAT, and HIGHRES_IMU / ATTITUDE once asked\n"
     "  lidar    a spinning lidar at 600 rpm in a round room of 5 m, sending data packets\n";
 
-
 int usage(std::FILE* err, const char* cmd, const std::string& what) {
   std::fprintf(err, "strider %s: %s (see `strider %s --help`)\n", cmd, what.c_str(), cmd);
   return 2;
@@ -85,7 +84,6 @@ bool host_port(const std::string& v, std::string& host, std::uint16_t& port) {
 bool stopped(const CliSignals& s) {
   return s.stop_request != nullptr && *s.stop_request != 0;
 }
-
 
 // Parses the options after the kind; returns 0 or the usage exit code.
 int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, std::FILE* err,
@@ -173,6 +171,5 @@ int parse(int argc, const char* const* argv, const char* cmd, std::FILE* out, st
   }
   return 0;
 }
-
 
 }  // namespace strider::app::sensor_cli

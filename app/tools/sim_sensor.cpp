@@ -285,5 +285,4 @@ int cmd_sim_sensor(int argc, const char* const* argv, std::FILE* out, std::FILE*
   return usage(err, "sim-sensor", "unknown sensor kind '" + kind + "' (scip, mavlink, lidar)");
 }
 
-
 }  // namespace strider::app
