@@ -300,6 +300,14 @@ run_robot() {
   mount -t devpts devpts /dev/pts 2>/dev/null
   estop=ctl
   [ "$PRESSES" -gt 0 ] && estop=gpio
+  if [ "$ARCH" = arm64 ]; then
+    # The cia402 scenario unbinds the PL061 at its end (the vanishing chip); bind it again.
+    for d in /sys/bus/amba/drivers/pl061_gpio /sys/bus/platform/drivers/pl061_gpio; do
+      [ -e "$d" ] && [ ! -e "$d/9030000.pl061" ] && echo 9030000.pl061 > "$d/bind" 2>/dev/null
+    done
+    for _ in 1 2 3 4 5 6 7 8 9 10; do [ -e /dev/gpiochip0 ] && break; sleep 0.3; done
+    say "robot: gpio $(ls /dev/gpiochip* 2>&1 | tr '\n' ' ')"
+  fi
   ip link show vcan0 > /dev/null 2>&1 || vcan_up
   BIN=/bin/strider-robot CANDUMP=/bin/candump OUT=/tmp/robot ESTOP=$estop HERE=/ \
     PARAMS=/config/default.yaml sh /robot.sh

@@ -77,7 +77,7 @@ robot:
       debounce: 0.02
     motor_enable:
       backend: @ESTOP_BACKEND@
-      chip: gpiochip0
+      chip: 9030000.pl061       # by label: the chip's number changes when it is bound again
       line: 5
       active_low: false
   safety:                       # the safety chain (docs/drive.md)
