@@ -3,9 +3,12 @@ strider_module(perception
           src/static_grid.cpp src/rolling_grid.cpp src/stream_map.cpp src/structure_detector.cpp
           src/structure_map.cpp src/occupancy_map.cpp src/keyframe_file.cpp src/stair_vision.cpp src/stair_classifier.cpp
           src/chunk_pipeline.cpp src/map_feed.cpp
+          src/slam_grid.cpp src/scan_matcher.cpp src/pose_graph.cpp src/slam2d.cpp src/odom_filter.cpp src/map_localizer.cpp
   PUBLIC_DEPS strider::hal
-  PRIVATE_DEPS opencv_core opencv_ml)  # the stair SVMs: trained and read at init only
+  PRIVATE_DEPS opencv_core opencv_ml  # the stair SVMs: trained and read at init only
+               Eigen3::Eigen)         # the pose graph's sparse solver
 # Touch every pixel of every RGB-D frame / every registered point.
 set_source_files_properties(src/depth_summary.cpp src/stream_map.cpp src/rolling_grid.cpp
   src/scan_projector.cpp src/plane_fit.cpp src/structure_detector.cpp src/structure_map.cpp
-  src/occupancy_map.cpp src/stair_vision.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")
+  src/occupancy_map.cpp src/stair_vision.cpp
+  src/slam_grid.cpp src/scan_matcher.cpp src/slam2d.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")
