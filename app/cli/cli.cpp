@@ -15,6 +15,7 @@
 #include "lidar_cli.hpp"
 #include "map_cli.hpp"
 #include "run_cli.hpp"
+#include "slam_cli.hpp"
 #include "stairs_cli.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
@@ -33,6 +34,8 @@ constexpr const char* kUsage =
     "  ctl         talk to a running robot through its control socket\n"
     "  eval        score a run's detections against a world's ground truth\n"
     "  eval stairs score the RGB-D stair classifier on a dataset (sensitivity, specificity, fps)\n"
+    "  eval slam   score a SLAM trajectory against benchmark relations (Freiburg metric)\n"
+    "  slam        2D SLAM of a CARMEN laser log: trajectory and map (docs/localization.md)\n"
     "  dataset stairs  render labelled RGB-D frames of a world's stairs and hard negatives\n"
     "  train stairs    train the RGB-D stair classifier on datasets\n"
     "  drive-test  the drive stack alone on real SocketCAN / GPIO, wheels off the ground\n"
@@ -138,7 +141,11 @@ int cli_main(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   if (cmd == "eval" && argc >= 3 && std::string_view(argv[2]) == "stairs") {
     return cmd_eval_stairs(argc - 3, argv + 3, out, err);
   }
+  if (cmd == "eval" && argc >= 3 && std::string_view(argv[2]) == "slam") {
+    return cmd_eval_slam(argc - 3, argv + 3, out, err);
+  }
   if (cmd == "eval") return cmd_eval(argc - 2, argv + 2, out, err);
+  if (cmd == "slam") return cmd_slam(argc - 2, argv + 2, out, err);
   if (cmd == "dataset") return cmd_dataset(argc - 2, argv + 2, out, err);
   if (cmd == "train") return cmd_train(argc - 2, argv + 2, out, err);
   if (cmd == "map") return cmd_map(argc - 2, argv + 2, out, err);

@@ -15,14 +15,16 @@ namespace {
 constexpr std::uint8_t kPixOccupied = 0, kPixFree = 254, kPixUnknown = 205;
 }
 
-bool write_map_server(const perception::OccupancyMapper& map, const std::string& dir,
-                      const std::string& base, ErrorText& error) {
-  const int nx = map.nx(), ny = map.ny();
+bool write_map_server_cells(const std::uint8_t* cells, int nx, int ny, double resolution,
+                            double origin_x, double origin_y, const std::string& dir,
+                            const std::string& base, ErrorText& error, double occupied_thresh,
+                            double free_thresh) {
   cv::Mat img(ny, nx, CV_8UC1);
   for (int j = 0; j < ny; ++j) {
     auto* row = img.ptr<std::uint8_t>(ny - 1 - j);  // the image's top row is the map's far y
     for (int i = 0; i < nx; ++i) {
-      const std::uint8_t t = map.at(i, j);
+      const std::uint8_t t = cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
+                                   static_cast<std::size_t>(i)];
       row[i] = t == perception::kMapOccupied ? kPixOccupied
                : t == perception::kMapFree   ? kPixFree
                                              : kPixUnknown;
@@ -43,15 +45,27 @@ bool write_map_server(const perception::OccupancyMapper& map, const std::string&
     error.set("cannot write %s", yaml.c_str());
     return false;
   }
-  const perception::OccupancyParams& p = map.params();
   std::fprintf(f,
                "image: %s.pgm\nmode: trinary\nresolution: %.6g\norigin: [%.6g, %.6g, 0.0]\n"
                "negate: 0\noccupied_thresh: %.6g\nfree_thresh: %.6g\n",
-               base.c_str(), p.resolution, p.origin_x, p.origin_y, p.occupied_thresh,
-               p.free_thresh);
+               base.c_str(), resolution, origin_x, origin_y, occupied_thresh, free_thresh);
   const bool ok = std::fclose(f) == 0;
   if (!ok) error.set("cannot write %s", yaml.c_str());
   return ok;
+}
+
+bool write_map_server(const perception::OccupancyMapper& map, const std::string& dir,
+                      const std::string& base, ErrorText& error) {
+  const int nx = map.nx(), ny = map.ny();
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i)
+      cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) +
+            static_cast<std::size_t>(i)] = map.at(i, j);
+  }
+  const perception::OccupancyParams& p = map.params();
+  return write_map_server_cells(cells.data(), nx, ny, p.resolution, p.origin_x, p.origin_y, dir,
+                                base, error, p.occupied_thresh, p.free_thresh);
 }
 
 bool load_map_server(const std::string& yaml_path, LoadedMap& out, ErrorText& error) {

@@ -27,6 +27,12 @@ struct LoadedMap {
 // Writes DIR/BASE.pgm, DIR/BASE.yaml and DIR/BASE.png.
 [[nodiscard]] bool write_map_server(const perception::OccupancyMapper& map, const std::string& dir,
                                     const std::string& base, ErrorText& error);
+// The same from trinary cells (kMapFree / kMapOccupied / kMapUnknown, bottom row first).
+[[nodiscard]] bool write_map_server_cells(const std::uint8_t* cells, int nx, int ny,
+                                          double resolution, double origin_x, double origin_y,
+                                          const std::string& dir, const std::string& base,
+                                          ErrorText& error, double occupied_thresh = 0.65,
+                                          double free_thresh = 0.196);
 // Reads a map_server YAML and its image; errors name the file and the key.
 [[nodiscard]] bool load_map_server(const std::string& yaml_path, LoadedMap& out, ErrorText& error);
 

@@ -205,6 +205,9 @@ void write_drive(JsonWriter& j, const Parts& p) {
   j.field("motor_enable", p.dev().motor_enable->last_written());
   j.field("odometry_imu_cycles", d.odometry_imu_cycles);
   j.field("odometry_wheel_cycles", d.odometry_wheel_cycles);
+  j.field("odometry_slips", d.odom_filter().counters().slips);
+  j.field("odometry_rejected", d.odom_filter().counters().rejected_input);
+  j.field("gyro_bias_rad_s", d.odom_filter().bias());
   j.field("pose_jumps", p.nav_task.pose_jumps);
   j.field("odometry_updates", d.odometry.updates());
   j.field("odometry_distance_m", d.odometry_distance);

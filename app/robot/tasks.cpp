@@ -332,18 +332,21 @@ void DriveTask::integrate_odometry(core::TimeNs now) {
     }
   }
   if (have_wheels_) {
-    nav::VelocityCommand d = kinematics.forward({l - last_left_, r - last_right_});
-    if (gyro) {
-      d.angular = gyro_turn;
-      ++odometry_imu_cycles;
-    } else {
-      ++odometry_wheel_cycles;
-    }
-    nav::integrate_odometry(odom_, d, 1.0);  // d holds the displacement of this cycle
-    odometry_distance += std::fabs(d.linear);
+    // The wheels' displacement and turn this cycle, fused with the gyro's turn (bias, slip).
+    const nav::VelocityCommand d = kinematics.forward({l - last_left_, r - last_right_});
+    perception::OdomFilterInput in;
+    in.dt = core::to_seconds(now - last_odom_time_);
+    in.distance = d.linear;
+    in.wheel_turn = d.angular;
+    in.has_gyro = gyro;
+    in.gyro_turn = gyro_turn;
+    if (odom_filter_.step(in)) odometry_distance += std::fabs(d.linear);
+    odom_ = odom_filter_.pose();
+    ++(gyro ? odometry_imu_cycles : odometry_wheel_cycles);
   }
   last_left_ = l;
   last_right_ = r;
+  last_odom_time_ = now;
   have_wheels_ = true;
   odometry.publish({odom_, now});
 }

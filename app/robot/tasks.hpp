@@ -30,6 +30,7 @@
 #include "strider/perception/chunk_pipeline.hpp"
 #include "strider/perception/depth_summary.hpp"
 #include "strider/perception/hit_grid.hpp"
+#include "strider/perception/odom_filter.hpp"
 #include "strider/perception/pose_history.hpp"
 #include "strider/perception/scan_projector.hpp"
 #include "strider/perception/stream_map.hpp"
@@ -341,6 +342,11 @@ struct DriveTask {
   double last_left_ = 0.0, last_right_ = 0.0;
   bool have_wheels_ = false;
   core::Pose2 odom_{};
+  core::TimeNs last_odom_time_ = -1;
+  perception::OdomFilter odom_filter_{};
+
+ public:
+  [[nodiscard]] const perception::OdomFilter& odom_filter() const { return odom_filter_; }
 };
 
 // Follows the route on the estimated pose, and cross-checks the estimate against wheel

@@ -55,3 +55,9 @@ add_executable(strider_bench_stairs bench_stairs.cpp)
 target_link_libraries(strider_bench_stairs PRIVATE strider::tools strider::options)
 target_include_directories(strider_bench_stairs PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${PROJECT_SOURCE_DIR}/app/tools)
 target_compile_definitions(strider_bench_stairs PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# 2D SLAM (issue 22): the benchmark log's metric, ms per scan, the Hokuyo-sized matcher.
+add_executable(strider_bench_slam bench_slam.cpp)
+target_link_libraries(strider_bench_slam PRIVATE strider::tools)
+target_include_directories(strider_bench_slam PRIVATE ${CMAKE_SOURCE_DIR}/app/tools)
+target_compile_definitions(strider_bench_slam PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

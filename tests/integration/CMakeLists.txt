@@ -34,6 +34,10 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:strider> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
   set_tests_properties(cli.run_default_mission PROPERTIES LABELS "integration;host-only"
     TIMEOUT 300)
+  add_test(NAME cli.slam
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slam_cli.sh $<TARGET_FILE:strider>
+            ${CMAKE_CURRENT_BINARY_DIR}/slam_cli)
+  set_tests_properties(cli.slam PROPERTIES LABELS "integration;host-only" TIMEOUT 300)
   # The RGB-D stair classifier on the shipped test set (not under the sanitizers: rendering
   # 400 frames there takes minutes and checks nothing the unit tests do not).
   if(NOT STRIDER_SANITIZE)

@@ -3,14 +3,19 @@
 // counting replacements of malloc / free / operator new / operator delete.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "counting_allocator.hpp"
 #include "strider/app/config.hpp"
 #include "strider/app/runtime.hpp"
+#include "strider/perception/odom_filter.hpp"
+#include "strider/perception/slam2d.hpp"
 
 namespace strider::app {
 namespace {
@@ -168,6 +173,56 @@ TEST(ZeroAllocation, CameraStairDetectionAllocatesNothing) {
     if (std::string_view(s.task(t).name) == "stair_vision") ran = s.task_stats(t).runs > 100;
   }
   EXPECT_TRUE(ran);
+}
+
+// The estimators' real-time paths after their init: SLAM's add_scan (matching, insertion,
+// submap turnover) and the odometry EKF.
+TEST(ZeroAllocation, SlamRealtimePathAllocatesNothing) {
+  perception::SlamParams p;
+  p.submap_cells = 400;
+  p.scans_per_submap = 10;
+  p.max_nodes = 400;
+  p.max_points = 400;
+  p.submap_bytes = 8u << 20;
+  p.precomputed_cells = 500 * 500;
+  auto slam = std::make_unique<perception::Slam2D>();
+  ASSERT_TRUE(slam->init(p));
+  // A 10 m x 6 m box seen from a robot driving a circle.
+  std::vector<float> r(361);
+  auto scan_at = [&](const core::Pose2& at, core::TimeNs t) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const double a = at.yaw - 1.5707963 + static_cast<double>(i) * 3.14159265 / 360.0;
+      const double dx = std::cos(a), dy = std::sin(a);
+      const double tx = dx > 0 ? (5.0 - at.x) / dx : dx < 0 ? (-5.0 - at.x) / dx : 1e9;
+      const double ty = dy > 0 ? (3.0 - at.y) / dy : dy < 0 ? (-3.0 - at.y) / dy : 1e9;
+      r[i] = static_cast<float>(std::min(tx, ty) + (i % 40 == 0 ? 0.3 : 0.0));  // a few bumps
+    }
+    perception::LaserScan s;
+    s.stamp = t;
+    s.ranges = r.data();
+    s.count = r.size();
+    s.angle_min = -1.5707963;
+    s.angle_increment = 3.14159265 / 360.0;
+    s.odom = at;
+    s.has_odom = true;
+    return s;
+  };
+  core::Pose2 at{0.0, -2.0, 0.0};
+  for (int k = 0; k < 30; ++k) {  // the first submaps and their growth, outside the window
+    at = perception::compose(at, core::Pose2{0.1, 0.0, 0.05});
+    (void)slam->add_scan(scan_at(at, (k + 1) * 100'000'000LL));
+  }
+  perception::OdomFilter odom;
+  start_counting(nullptr);
+  for (int k = 30; k < 130; ++k) {
+    at = perception::compose(at, core::Pose2{0.1, 0.0, 0.05});
+    (void)slam->add_scan(scan_at(at, (k + 1) * 100'000'000LL));
+    (void)odom.step({0.02, 0.002, 0.001, true, 0.001});
+  }
+  stop_counting(nullptr);
+  EXPECT_EQ(g_allocations.load(), 0U);
+  EXPECT_GT(slam->counters().submaps, 5U);  // submaps were finished and started in the window
+  EXPECT_GT(slam->counters().matched, 90U);
 }
 
 }  // namespace

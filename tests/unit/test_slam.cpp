@@ -1,0 +1,414 @@
+// 2D SLAM: the grid matchers recover known transforms on synthetic scans, the pose graph
+// solves a loop with a known answer, the estimator tracks a synthetic run with biased odometry
+// and survives bad input, the CARMEN parser and the benchmark metric.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "carmen_log.hpp"
+#include "slam_cli.hpp"
+#include "strider/perception/map_localizer.hpp"
+#include "strider/perception/pose_graph.hpp"
+#include "strider/perception/scan_matcher.hpp"
+#include "strider/perception/slam2d.hpp"
+
+namespace {
+
+using strider::core::Pose2;
+using namespace strider::perception;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Segment {
+  double x0, y0, x1, y1;
+};
+
+// A 12 x 8 m room with a few boxes and a wall stub: enough structure in every direction.
+std::vector<Segment> room() {
+  std::vector<Segment> s = {{-6, -4, 6, -4},  {6, -4, 6, 4},  {6, 4, -6, 4},       {-6, 4, -6, -4},
+                            {-2, 1, -1, 1},   {-1, 1, -1, 2}, {-1, 2, -2, 2},      {-2, 2, -2, 1},
+                            {3, -2, 4, -1.5}, {2, 3, 2, 4},   {-4, -4, -4.5, -2.5}};
+  return s;
+}
+
+// Ranges of n beams over [angle_min, angle_min + (n - 1) * inc] from pose (no return: 0).
+std::vector<float> cast(const std::vector<Segment>& world, const Pose2& pose, std::size_t n,
+                        double angle_min, double inc) {
+  std::vector<float> out(n, 0.0F);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = pose.yaw + angle_min + static_cast<double>(i) * inc;
+    const double dx = std::cos(a), dy = std::sin(a);
+    double best = std::numeric_limits<double>::max();
+    for (const Segment& s : world) {
+      const double ex = s.x1 - s.x0, ey = s.y1 - s.y0;
+      const double den = dx * ey - dy * ex;
+      if (std::fabs(den) < 1e-12) continue;
+      const double t = ((s.x0 - pose.x) * ey - (s.y0 - pose.y) * ex) / den;
+      const double u = ((s.x0 - pose.x) * dy - (s.y0 - pose.y) * dx) / den;
+      if (t > 0.0 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
+    }
+    out[i] = best < 30.0 ? static_cast<float>(best) : 0.0F;
+  }
+  return out;
+}
+
+std::vector<Point2f> points(const std::vector<float>& r, double angle_min, double inc) {
+  std::vector<Point2f> p;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (r[i] <= 0.0F) continue;
+    const double a = angle_min + static_cast<double>(i) * inc;
+    p.push_back({static_cast<float>(r[i] * std::cos(a)), static_cast<float>(r[i] * std::sin(a))});
+  }
+  return p;
+}
+
+struct Fixture {
+  strider::core::Arena arena{"test"};
+  GridTables tables;
+  SubmapGrid grid;
+  Fixture() {
+    EXPECT_TRUE(tables.init(arena, GridUpdateParams{}));
+    EXPECT_TRUE(grid.init(arena, 400, 0.05, 400000));
+    grid.reset(0.0, 0.0);
+    // Several scans from around the origin make a well-defined map.
+    const auto world = room();
+    for (int k = 0; k < 8; ++k) {
+      const Pose2 at{0.3 * std::cos(k), 0.3 * std::sin(k), 0.4 * k};
+      const auto r = cast(world, at, 720, -kPi, 2 * kPi / 720);
+      auto p = points(r, -kPi, 2 * kPi / 720);
+      std::vector<Point2f> w;
+      for (const Point2f& q : p) {
+        w.push_back({static_cast<float>(at.x + std::cos(at.yaw) * q.x - std::sin(at.yaw) * q.y),
+                     static_cast<float>(at.y + std::sin(at.yaw) * q.x + std::cos(at.yaw) * q.y)});
+      }
+      grid.insert(at.x, at.y, w.data(), w.size(), nullptr, 0, tables);
+    }
+  }
+};
+
+TEST(SlamMatcher, RefinementRecoversASmallOffset) {
+  Fixture f;
+  const Pose2 truth{0.5, -0.3, 0.2};
+  const auto r = cast(room(), truth, 361, -kPi / 2, kPi / 360);
+  const auto p = points(r, -kPi / 2, kPi / 360);
+  const Pose2 start{truth.x + 0.06, truth.y - 0.05, truth.yaw + 0.04};
+  RefineWeights w;
+  w.translation = 0.01;  // the grid alone decides
+  w.rotation = 0.01;
+  const RefineResult rr = refine_pose(f.grid.view(), p.data(), p.size(), start, start, w);
+  EXPECT_NEAR(rr.pose.x, truth.x, 0.026);  // walls on cell boundaries: within half a cell
+  EXPECT_NEAR(rr.pose.y, truth.y, 0.026);
+  EXPECT_NEAR(rr.pose.yaw, truth.yaw, 0.005);
+  EXPECT_GT(match_score(f.grid.view(), p.data(), p.size(), rr.pose),
+            match_score(f.grid.view(), p.data(), p.size(), start));
+}
+
+TEST(SlamMatcher, CorrelativeWindowAndBranchAndBoundFindLargeOffsets) {
+  Fixture f;
+  strider::core::Arena arena{"matcher"};
+  CorrelativeMatcher m;
+  MatcherLimits lim;
+  ASSERT_TRUE(m.init(arena, lim));
+  const Pose2 truth{-1.0, 0.8, -0.5};
+  const auto r = cast(room(), truth, 361, -kPi / 2, kPi / 360);
+  const auto p = points(r, -kPi / 2, kPi / 360);
+  // Window: 15 cm and 8 degrees off.
+  const Pose2 near{truth.x + 0.15, truth.y - 0.1, truth.yaw + 0.14};
+  const SearchResult w =
+      m.search_window(f.grid.view(), p.data(), p.size(), near, {0.25, 0.3}, 0.0, 0.0);
+  ASSERT_TRUE(w.found);
+  EXPECT_NEAR(w.pose.x, truth.x, 0.06);
+  EXPECT_NEAR(w.pose.y, truth.y, 0.06);
+  EXPECT_NEAR(w.pose.yaw, truth.yaw, 0.02);
+  // Branch and bound: 1.5 m and 25 degrees off.
+  PrecomputedGrid pre;
+  ASSERT_TRUE(pre.init(arena, 500 * 500, 7));
+  ASSERT_TRUE(pre.build(f.grid.view()));
+  const Pose2 far{truth.x + 1.2, truth.y - 0.9, truth.yaw - 0.44};
+  const SearchResult b = m.search_bnb(pre, p.data(), p.size(), far, {2.0, 0.6}, 0.5F);
+  ASSERT_TRUE(b.found);
+  EXPECT_NEAR(b.pose.x, truth.x, 0.06);
+  EXPECT_NEAR(b.pose.y, truth.y, 0.06);
+  EXPECT_NEAR(b.pose.yaw, truth.yaw, 0.02);
+  // It is a real bound: the exhaustive best is no better than what it returned.
+  const SearchResult e =
+      m.search_window(f.grid.view(), p.data(), p.size(), b.pose, {0.1, 0.02}, 0.0, 0.0);
+  EXPECT_LE(e.score, b.score + 1e-4F);
+  // Nothing above a score no pose reaches.
+  EXPECT_FALSE(m.search_bnb(pre, p.data(), p.size(), far, {2.0, 0.6}, 0.95F).found);
+}
+
+TEST(SlamPoseGraph, ClosesASquareLoopToTheKnownAnswer) {
+  PoseGraph2D g;
+  ASSERT_TRUE(g.init(8, 16));
+  // Truth: a 2 m square, turning 90 degrees at each corner. Odometry turns 95 each time.
+  const Pose2 truth[4] = {{0, 0, 0}, {2, 0, kPi / 2}, {2, 2, kPi}, {0, 2, -kPi / 2}};
+  Pose2 est{0, 0, 0};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_GE(g.add_node(est), 0);
+    est = compose(est, Pose2{2.0, 0.0, kPi / 2 + 0.087});
+  }
+  for (std::uint32_t i = 0; i + 1 < 4; ++i) {
+    GraphConstraint c;
+    c.from = i;
+    c.to = i + 1;
+    c.relative = Pose2{2.0, 0.0, kPi / 2 + 0.087};
+    c.sigma_translation = 0.05;
+    c.sigma_rotation = 0.1;
+    ASSERT_TRUE(g.add_constraint(c));
+  }
+  // Exact loop closures, and one outlier the Huber loss must shrug off.
+  GraphConstraint loop;
+  loop.from = 3;
+  loop.to = 0;
+  loop.relative = between(truth[3], truth[0]);
+  loop.sigma_translation = 0.01;
+  loop.sigma_rotation = 0.005;
+  loop.robust = true;
+  ASSERT_TRUE(g.add_constraint(loop));
+  GraphConstraint loop2 = loop;
+  loop2.from = 0;
+  loop2.to = 2;
+  loop2.relative = between(truth[0], truth[2]);
+  ASSERT_TRUE(g.add_constraint(loop2));
+  GraphConstraint bad = loop;
+  bad.from = 1;
+  bad.to = 3;
+  bad.relative = Pose2{5.0, 5.0, 1.0};
+  bad.sigma_translation = 0.1;
+  bad.sigma_rotation = 0.05;
+  ASSERT_TRUE(g.add_constraint(bad));
+  const GraphStats st = g.optimize(30, 1.0);
+  EXPECT_LT(st.final_cost, st.initial_cost);
+  EXPECT_GE(st.outliers, 1U);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(g.pose(i).x, truth[i].x, 0.1) << i;
+    EXPECT_NEAR(g.pose(i).y, truth[i].y, 0.1) << i;
+    EXPECT_NEAR(std::fabs(strider::core::wrap_angle(g.pose(i).yaw - truth[i].yaw)), 0.0, 0.03) << i;
+  }
+  EXPECT_FALSE(g.add_constraint(GraphConstraint{0, 0, {}, 0.1, 0.1, false}));  // self-loop refused
+}
+
+SlamParams small_params() {
+  SlamParams p;
+  p.submap_cells = 480;
+  p.scans_per_submap = 20;
+  p.max_nodes = 600;
+  p.max_points = 400;
+  p.submap_bytes = 8u << 20;
+  p.precomputed_cells = 600 * 600;
+  p.precomputed_slots = 2;
+  p.loop_stride = 4;
+  p.loop_batch = 20;
+  return p;
+}
+
+// A loop around the room's boxes with odometry that over-turns by 2 %, and bad input mixed in.
+TEST(Slam2D, TracksBiasedOdometryAndSurvivesBadInput) {
+  auto slam = std::make_unique<Slam2D>();
+  ASSERT_TRUE(slam->init(small_params()));
+  const auto world = room();
+  Pose2 odom{10.0, -3.0, 1.0};  // odometry has its own frame
+  Pose2 truth{0.0, -3.0, 0.0};  // a circle of 3 m around the room's centre, 1.3 times
+  Pose2 first_truth = truth, first_est{};
+  double worst = 0.0;
+  const std::size_t n = 361;
+  std::vector<float> r;
+  for (int k = 0; k < 400; ++k) {
+    const double t = k * 0.1;
+    const Pose2 step{0.06, 0.0, 0.02};
+    truth = compose(truth, step);
+    odom = compose(odom, Pose2{step.x, 0.0, step.yaw * 1.02});
+    r = cast(world, truth, n, -kPi / 2, kPi / (n - 1));
+    if (k % 37 == 5) r[10] = std::numeric_limits<float>::quiet_NaN();
+    if (k % 41 == 7) r[20] = std::numeric_limits<float>::infinity();
+    LaserScan s;
+    s.stamp = static_cast<strider::core::TimeNs>((k == 150 ? t - 0.5 : t) * 1e9) + 1'000'000'000;
+    s.ranges = r.data();
+    s.count = r.size();
+    s.angle_min = -kPi / 2;
+    s.angle_increment = kPi / (n - 1);
+    s.no_return_range = 0.0;
+    s.odom = odom;
+    s.has_odom = true;
+    if (k == 200) s.count = 3;  // an empty scan
+    const ScanResult res = slam->add_scan(s);
+    (void)slam->run_background(false);
+    ASSERT_TRUE(finite(res.global)) << k;
+    if (k == 0) {
+      first_truth = truth;
+      first_est = res.global;
+      continue;
+    }
+    // Compare in the first pose's frame: the estimator's frame starts there.
+    const Pose2 rel_truth = between(first_truth, truth);
+    const Pose2 rel_est = between(first_est, res.global);
+    worst = std::max(worst, std::hypot(rel_truth.x - rel_est.x, rel_truth.y - rel_est.y));
+  }
+  (void)slam->run_background(true);
+  const SlamCounters& c = slam->counters();
+  EXPECT_EQ(c.scans, 400U);
+  EXPECT_EQ(c.time_backwards, 1U);
+  EXPECT_EQ(c.empty_scans, 1U);
+  EXPECT_GE(c.invalid_readings, 10U);
+  EXPECT_GT(c.submaps, 3U);
+  EXPECT_GT(c.matched, 380U);
+  EXPECT_LT(worst, 0.15) << "worst position error along the run";
+  std::printf("worst position error %.3f m, loop closures %llu\n", worst,
+              static_cast<unsigned long long>(c.loop_closures));
+}
+
+TEST(Slam2D, StandingStillDoesNotDrift) {
+  auto slam = std::make_unique<Slam2D>();
+  ASSERT_TRUE(slam->init(small_params()));
+  const Pose2 at{1.0, 0.5, 0.3};
+  const std::size_t n = 361;
+  Pose2 first{};
+  for (int k = 0; k < 100; ++k) {
+    auto r = cast(room(), at, n, -kPi / 2, kPi / (n - 1));
+    for (std::size_t i = 0; i < n; ++i)
+      r[i] += 0.01F * static_cast<float>(std::sin(i * 7.0 + k));  // range noise
+    LaserScan s;
+    s.stamp = static_cast<strider::core::TimeNs>(k) * 100'000'000 + 1;
+    s.ranges = r.data();
+    s.count = n;
+    s.angle_min = -kPi / 2;
+    s.angle_increment = kPi / (n - 1);
+    s.odom = Pose2{};
+    s.has_odom = true;
+    const ScanResult res = slam->add_scan(s);
+    if (k == 0) first = res.global;
+    EXPECT_LT(std::hypot(res.global.x - first.x, res.global.y - first.y), 0.02) << k;
+  }
+  EXPECT_LE(slam->counters().nodes, 3U);  // the motion filter: time only
+}
+
+// The room as a trinary map (walls occupied, the inside free), 5 cm cells.
+struct RoomMap {
+  static constexpr int kW = 280, kH = 200;  // 14 x 10 m from (-7, -5)
+  std::vector<std::uint8_t> trinary, codes;
+  GridView view() const { return {codes.data(), kW, kH, 0.05, -7.0, -5.0}; }
+  RoomMap() : trinary(kW * kH, kMapUnknownCell), codes(kW * kH) {
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) {
+        const double wx = -7.0 + (x + 0.5) * 0.05, wy = -5.0 + (y + 0.5) * 0.05;
+        if (std::fabs(wx) < 6.0 && std::fabs(wy) < 4.0) trinary[y * kW + x] = kFree;
+      }
+    }
+    for (const Segment& sg : room()) {
+      const double len = std::hypot(sg.x1 - sg.x0, sg.y1 - sg.y0);
+      for (double t = 0.0; t <= 1.0; t += 0.01 / len) {
+        const int x = static_cast<int>(std::floor((sg.x0 + t * (sg.x1 - sg.x0) + 7.0) / 0.05));
+        const int y = static_cast<int>(std::floor((sg.y0 + t * (sg.y1 - sg.y0) + 5.0) / 0.05));
+        trinary[y * kW + x] = kOccupied;
+      }
+    }
+    trinary_to_codes(trinary.data(), kW, kH, kOccupied, kFree, codes.data());
+  }
+  static constexpr std::uint8_t kFree = 0, kOccupied = 254, kMapUnknownCell = 255;
+};
+
+LaserScan scan_at(const Pose2& truth, const Pose2& odom, std::vector<float>& r,
+                  strider::core::TimeNs t) {
+  const std::size_t n = 361;
+  r = cast(room(), truth, n, -kPi / 2, kPi / (n - 1));
+  LaserScan s;
+  s.stamp = t;
+  s.ranges = r.data();
+  s.count = n;
+  s.angle_min = -kPi / 2;
+  s.angle_increment = kPi / (n - 1);
+  s.odom = odom;
+  s.has_odom = true;
+  return s;
+}
+
+TEST(MapLocalizer, FindsAnUnknownStartAndRecoversFromAPoseJump) {
+  const RoomMap map;
+  auto loc = std::make_unique<MapLocalizer>();
+  LocalizerParams p;
+  p.max_points = 400;
+  ASSERT_TRUE(loc->init(p, map.view()));
+  Pose2 truth{2.5, -1.0, 2.2};  // nothing tells the localizer where
+  Pose2 odom{0.0, 0.0, 0.0};
+  std::vector<float> r;
+  LocalizeResult res = loc->add_scan(scan_at(truth, odom, r, 1));
+  ASSERT_TRUE(res.localized);
+  EXPECT_NEAR(res.pose.x, truth.x, 0.05);
+  EXPECT_NEAR(res.pose.y, truth.y, 0.05);
+  EXPECT_NEAR(strider::core::wrap_angle(res.pose.yaw - truth.yaw), 0.0, 0.02);
+  // Drive on odometry that over-turns by 3 %: tracked on the map.
+  for (int k = 1; k < 60; ++k) {
+    const Pose2 step{0.05, 0.0, 0.03};
+    truth = compose(truth, step);
+    odom = compose(odom, Pose2{step.x, 0.0, step.yaw * 1.03});
+    res = loc->add_scan(scan_at(truth, odom, r, k * 100'000'000LL));
+    ASSERT_TRUE(res.localized) << k;
+    EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
+  }
+  EXPECT_EQ(loc->counters().global_searches, 1U);
+  // Kidnapped: carried 3 m and turned, odometry unaware. Lost within a few scans, found again.
+  truth = Pose2{-3.5, 2.0, -0.7};
+  int found_after = -1;
+  for (int k = 0; k < 40; ++k) {
+    res = loc->add_scan(scan_at(truth, odom, r, (100 + k) * 100'000'000LL));
+    if (k > 0 && res.localized && std::hypot(res.pose.x - truth.x, res.pose.y - truth.y) < 0.05) {
+      found_after = k;
+      break;
+    }
+  }
+  EXPECT_GE(found_after, 1);
+  EXPECT_LE(found_after, p.lost_after + p.global_every + 1);
+  EXPECT_GE(loc->counters().relocalisations, 2U);
+  EXPECT_GT(loc->counters().bad_fits, 0U);
+}
+
+TEST(Carmen, ParsesFlaserAndRobotlaserAndNamesTheBadLine) {
+  using strider::app::CarmenLog;
+  std::string text = "# comment\nPARAM robot_x 0\nODOM 1 2 0.1 0 0 0 5.0 host 5.0\n";
+  text += "FLASER 3 1.0 2.0 81.91 0 0 0 1.5 2.5 0.25 10.25 host 10.3\n";
+  text +=
+      "ROBOTLASER1 0 -1.57 3.14 0.0174 81.9 0.01 0 4 1 2 3 4 0 0.2 0 0 0 0 0 0 0 0 0 0 11.0 h "
+      "11.0\n";
+  CarmenLog log;
+  std::string why;
+  ASSERT_TRUE(strider::app::parse_carmen(text, log, why)) << why;
+  ASSERT_EQ(log.scans.size(), 2U);
+  EXPECT_EQ(log.odom_lines, 1U);
+  EXPECT_EQ(log.scans[0].ranges.size(), 3U);
+  EXPECT_DOUBLE_EQ(log.scans[0].odom_x, 1.5);
+  EXPECT_DOUBLE_EQ(log.scans[0].stamp, 10.25);
+  EXPECT_NEAR(log.scans[0].angle_increment, kPi / 2, 1e-12);
+  EXPECT_NEAR(log.scans[1].laser_x, 0.2, 1e-12);
+  EXPECT_NEAR(log.scans[1].angle_min, -1.57, 1e-12);
+  EXPECT_FALSE(strider::app::parse_carmen("FLASER 3 1.0 2.0 0 0 0\nFLASER 2 1 2\n", log, why));
+  EXPECT_EQ(why.rfind("line 1: FLASER", 0), 0U) << why;
+  EXPECT_FALSE(strider::app::parse_carmen("\nFLASER 99999 1\n", log, why));
+  EXPECT_EQ(why.rfind("line 2:", 0), 0U) << why;
+  EXPECT_FALSE(strider::app::parse_carmen("FLASER 2 1 2 0 0 0 nan 0 0 1 h 1\n", log, why));
+  EXPECT_FALSE(strider::app::parse_carmen("ODOM 1 2\n", log, why));
+  EXPECT_FALSE(strider::app::parse_carmen("PARAM only\n", log, why));
+}
+
+TEST(SlamEval, TheBenchmarkMetricOnAKnownAnswer) {
+  using strider::app::Relation;
+  using strider::app::StampedPose;
+  std::vector<StampedPose> t = {
+      {1.0, {0, 0, 0}}, {2.0, {1.0, 0.0, 0.0}}, {5.0, {1.0, 1.0, kPi / 2}}};
+  std::vector<Relation> r = {{1.0, 2.0, {1.1, 0.0, 0.0}},         // 0.1 m off, short
+                             {2.0005, 5.0, {0.0, 1.0, kPi / 2}},  // exact, long; 0.5 ms off
+                             {1.0, 9.0, {0, 0, 0}}};              // no pose at 9 s
+  const auto ev = strider::app::evaluate_relations(t, r);
+  EXPECT_EQ(ev.all.count, 2U);
+  EXPECT_EQ(ev.unmatched, 1U);
+  EXPECT_NEAR(ev.all.trans_mean, 0.05, 1e-9);
+  EXPECT_NEAR(ev.short_ones.trans_mean, 0.1, 1e-9);
+  EXPECT_NEAR(ev.long_ones.trans_mean, 0.0, 1e-9);
+  EXPECT_NEAR(ev.all.trans_std, 0.05, 1e-9);
+}
+
+}  // namespace
