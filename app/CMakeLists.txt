@@ -8,11 +8,11 @@ set(STRIDER_APP_PRIVATE_DIRS
   ${CMAKE_CURRENT_SOURCE_DIR}/report ${CMAKE_CURRENT_SOURCE_DIR}/config
   ${CMAKE_CURRENT_BINARY_DIR}/generated CACHE INTERNAL "the robot program's private headers")
 strider_module(app
-  SOURCES robot/scheduler.cpp robot/tasks.cpp robot/runtime.cpp robot/planning.cpp
+  SOURCES robot/scheduler.cpp robot/tasks.cpp robot/localization.cpp robot/runtime.cpp robot/planning.cpp
           robot/stair_task.cpp robot/drive_setup.cpp robot/drive_stack.cpp robot/control.cpp
           backends/sim_backend.cpp backends/wire_sim.cpp backends/linux_backend.cpp
           config/config.cpp config/robot_config.cpp config/params_config.cpp config/world_config.cpp
-          report/report.cpp report/nav_report.cpp report/map.cpp report/map_io.cpp
+          report/report.cpp report/trajectory_eval.cpp report/nav_report.cpp report/map.cpp report/map_io.cpp
           report/image_file.cpp
   PUBLIC_DEPS strider::hal strider::hal_sim strider::perception strider::nav
   PRIVATE_DEPS strider::hal_canopen strider::hal_odrive strider::hal_linux strider::hal_lidar

@@ -12,6 +12,7 @@ scheduler:
     slow:       {priority: 40, cpu: -1}     # 10 Hz: health
     planning:   {priority: 30, cpu: -1}     # 10 Hz: mapping, costmaps, planners
     vision:     {priority: 50, cpu: -1}     # 33 Hz: RGB-D stair detection
+    localization: {priority: 45, cpu: -1}   # 40 Hz: scan matching, loop closure in slices
 perception:
   point_ring:                   # the circular point buffer: 3 minutes of a 40 Hz Hokuyo
     seconds: 180
@@ -95,6 +96,25 @@ perception:
       merge_px: 10              # a depth line this close to a parallel image line is that line
     ring_frames: 4              # camera -> detector FIFO; frames beyond it are dropped, counted
     confirm_frames: 3           # a flight only the camera saw counts after this many detections
+  localization:                 # the robot's pose (docs/localization.md)
+    source: slam                # slam (horizontal lidar + wheel/gyro odometry) | odometry | simulator
+    resolution: 0.05            # m per submap cell
+    submap_cells: 800           # cells per side of a submap (40 m at 0.05 m)
+    scans_per_submap: 90        # insertions (one per 0.2 m or 1 degree moved) per submap
+    max_nodes: 20000            # scans kept in the pose graph; a long run recycles submaps first
+    submap_memory_mb: 32        # the finished submaps' ring (the oldest recycled)
+    loop_closure: true          # background search against older submaps, pose-graph optimisation
+    loop_distance: 15.0         # m from a scan to a submap for it to be searched
+    loop_window:                # how far from the current estimate a closure may put the scan:
+      linear: 1.0               # m; the drift the estimate can have built up since it was there
+      angular_deg: 12.0         # a closure beyond is taken as a look-alike place, not searched
+    loop_min_score: 0.6         # share of the scan's points on the submap's walls to accept one
+    loop_searches_per_cycle: 4  # branch-and-bound searches per localization cycle (bounded time)
+    odometry_rotation_weight: 120  # per rad: the scan fit's pull to the odometry's turn; a gyro's
+                                # turn is better than wheels' alone (the log default, 40)
+    scan_queue: 8               # horizontal scans waiting between scan_ingest and the localizer
+    max_rate_hz: 40             # scans matched per second at most (40: every Hokuyo scan); the
+                                # pose between is the last match moved by the odometry
 navigation:                     # mapping, costmaps, planners, recovery (docs/navigation.md)
   mapping:                      # occupancy grid by ray casting (the service-robot thesis)
     resolution: 0.05            # m per cell; the costmaps share the lattice

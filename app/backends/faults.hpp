@@ -29,7 +29,9 @@ class FaultInjector {
     hal::sim::SimGpioInput* estop = nullptr;
     std::atomic<bool>* command_silence = nullptr;  // the navigator holds its commands back
     void (*reenable)(void*) = nullptr;             // the operator's explicit enable
-    void* reenable_context = nullptr;
+    void* reenable_context = nullptr;              // the drive task
+    // pose_jump on the wheel odometry (reenable_context's), else on the simulator's pose.
+    void (*odometry_jump)(void*, double, double, double) = nullptr;
   };
 
   void init(std::vector<FaultRecord> records, const Targets& t, core::TimeNs t0) {
@@ -65,7 +67,12 @@ class FaultInjector {
         r.sensor->set_corrupt(on);
         break;
       case FaultKind::kPoseJump:
-        if (on) targets_.plant->jump_estimate(r.config.jump[0], r.config.jump[1], r.config.jump[2]);
+        if (on && targets_.odometry_jump != nullptr) {
+          targets_.odometry_jump(targets_.reenable_context, r.config.jump[0], r.config.jump[1],
+                                 r.config.jump[2]);
+        } else if (on) {
+          targets_.plant->jump_estimate(r.config.jump[0], r.config.jump[1], r.config.jump[2]);
+        }
         break;
       case FaultKind::kCanBusOff:
         targets_.can->set_state(on ? hal::CanBusState::kBusOff : hal::CanBusState::kErrorActive);

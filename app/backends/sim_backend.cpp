@@ -224,12 +224,15 @@ bool SimBackend::open_drives(core::Arena& arena, ErrorText& error) {
       static_cast<std::size_t>(config_.duration_s * (rc.base.limits.max_linear / 0.2 +
                                                      rc.base.limits.max_angular / 0.25)) +
       64;
+  pc.truth_capacity = static_cast<std::size_t>(config_.duration_s /
+                                               core::to_seconds(hal::sim::SimPlant::kTruthPeriod)) +
+                      64;
   if (!plant_.init(arena, pc, wheels, layout.count, world_, body_, *can_net_, 64, motor_enable_)) {
     error.set("init: simulated drives");
     return false;
   }
-  // The simulated pose estimator (true pose plus the robot file's odometry errors) stands in
-  // for localisation in simulation.
+  // The simulated pose estimator (true pose plus the robot file's odometry errors), offered
+  // for `localization.source: simulator` only (comparisons); missions run on the estimator.
   devices_.pose_source = &plant_.pose_source();
   return true;
 }
@@ -277,6 +280,13 @@ bool SimBackend::connect(const AssemblyTargets& targets, ErrorText& error) {
   t.command_silence = &targets.nav->silenced;
   t.reenable = [](void* ctx) { static_cast<DriveTask*>(ctx)->request_enable(); };
   t.reenable_context = targets.drive;
+  // pose_jump: the simulator's pose jumps where the robot runs on it; else the wheel odometry
+  // glitches, which the localizer must not follow.
+  if (config_.params.localization.source != LocalizationConfig::Source::kSimulator) {
+    t.odometry_jump = [](void* ctx, double dx, double dy, double dyaw) {
+      static_cast<DriveTask*>(ctx)->request_odometry_jump(dx, dy, dyaw);
+    };
+  }
   faults_.init(std::move(records), t, 0);
   plant_.set_step_hook(&SimBackend::step_hook, this);
   if (!realtime_) clock_.set_stepper(&plant_, core::from_ms(1));

@@ -1,6 +1,7 @@
 #include "config_reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "strider/perception/point_ring.hpp"
@@ -179,6 +180,35 @@ void read_structures(Reader& r, perception::StructureParams& s) {
   s.max_doors = static_cast<std::uint32_t>(r.integer("max_doors", 1, 100000));
   s.max_stairs = static_cast<std::uint32_t>(r.integer("max_stairs", 1, 100000));
   r.finish();
+}
+
+void read_localization(Reader& r, LocalizationConfig& c) {
+  const std::string source = r.choice("source", {"slam", "odometry", "simulator"});
+  c.source = source == "slam"       ? LocalizationConfig::Source::kSlam
+             : source == "odometry" ? LocalizationConfig::Source::kOdometry
+                                    : LocalizationConfig::Source::kSimulator;
+  perception::SlamParams& s = c.slam;
+  s.resolution = r.number("resolution", 0.01, 0.5);
+  s.submap_cells = static_cast<int>(r.integer("submap_cells", 64, 8192));
+  s.scans_per_submap = static_cast<int>(r.integer("scans_per_submap", 2, 10000));
+  s.max_nodes = static_cast<std::size_t>(r.integer("max_nodes", 2, 1000000));
+  s.submap_bytes = static_cast<std::size_t>(r.integer("submap_memory_mb", 1, 4096)) << 20;
+  s.loop_closure = r.boolean("loop_closure");
+  s.loop_distance = r.number("loop_distance", 0.5, 1000.0);
+  {
+    Reader w = r.child("loop_window");
+    s.loop_window.linear = w.number("linear", 0.05, 50.0);
+    s.loop_window.angular = w.number("angular_deg", 1.0, 180.0) * M_PI / 180.0;
+    w.finish();
+  }
+  s.loop_min_score = static_cast<float>(r.number("loop_min_score", 0.3, 0.95));
+  s.local_weights.rotation = r.number("odometry_rotation_weight", 0.0, 10000.0);
+  c.loop_searches_per_cycle =
+      static_cast<std::uint32_t>(r.integer("loop_searches_per_cycle", 1, 1000));
+  c.scan_queue = static_cast<std::uint32_t>(r.integer("scan_queue", 1, 256));
+  c.max_rate_hz = r.number("max_rate_hz", 1.0, 1000.0);
+  const char* why = perception::check_slam_params(s);
+  if (*why != '\0') r.fail("resolution", why);
 }
 
 void read_stair_vision(Reader& r, const std::string& file, StairVisionConfig& c) {
@@ -380,6 +410,11 @@ ParamsConfig read_params(const std::string& file) {
     {
       Reader sv = pr.child("stair_vision");
       read_stair_vision(sv, file, p.stair_vision);
+    }
+    {
+      Reader lo = pr.child("localization");
+      read_localization(lo, p.localization);
+      lo.finish();
     }
     pr.finish();
   }

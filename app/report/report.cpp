@@ -9,6 +9,7 @@
 #include "nav_report.hpp"
 #include "runtime_parts.hpp"
 #include "sim_backend.hpp"
+#include "strider/app/trajectory_eval.hpp"
 #include "strider/core/log.hpp"
 #include "version.hpp"
 
@@ -94,7 +95,10 @@ void write_faults(JsonWriter& j, const Parts& p) {
         break;
       case FaultKind::kPoseJump:
         detected = first_event(log, EventKind::kPoseJump, began);
-        what = "pose estimate disagreed with wheel odometry; route follower re-targeted";
+        what = !p.slam_on
+                   ? "pose estimate disagreed with wheel odometry; route follower re-targeted"
+                   : "wheel odometry jumped; the localizer did not follow it, the scan match "
+                     "kept the pose";
         break;
       case FaultKind::kCanBusOff:
         detected = first_event(log, EventKind::kBusOff, began);
@@ -211,6 +215,78 @@ void write_drive(JsonWriter& j, const Parts& p) {
   j.field("pose_jumps", p.nav_task.pose_jumps);
   j.field("odometry_updates", d.odometry.updates());
   j.field("odometry_distance_m", d.odometry_distance);
+  j.end_object();
+}
+
+void write_trajectory_error(JsonWriter& j, const char* name, const TrajectoryError& e) {
+  j.begin_object(name);
+  j.field("samples", static_cast<std::uint64_t>(e.samples));
+  j.field("ate_rmse_m", e.ate_rmse_m);
+  j.field("ate_mean_m", e.ate_mean_m);
+  j.field("ate_max_m", e.ate_max_m);
+  j.field("yaw_rmse_deg", e.yaw_rmse_deg);
+  j.field("yaw_max_deg", e.yaw_max_deg);
+  j.field("rpe_pairs", static_cast<std::uint64_t>(e.rpe_pairs));
+  j.field("rpe_1m_trans_m", e.rpe_trans_m);
+  j.field("rpe_1m_rot_deg", e.rpe_rot_deg);
+  j.end_object();
+}
+
+// The pose estimate: what the localizer did and, in simulation, how far it was from the truth.
+void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& config) {
+  const LocalizationConfig::Source src = config.params.localization.source;
+  j.begin_object("localization");
+  j.field("source", src == LocalizationConfig::Source::kSlam       ? "slam"
+                    : src == LocalizationConfig::Source::kOdometry ? "odometry"
+                                                                   : "simulator");
+  const LocalizationTask& lt = p.localization_task;
+  if (p.slam_on) {
+    const perception::SlamCounters& c = lt.slam.counters();
+    const LocalizationTask::Counters& k = lt.counters;
+    j.field("scans", c.scans);
+    j.field("matched", c.matched);
+    j.field("match_rate", c.scans > 0 ? static_cast<double>(c.matched) / c.scans : 0.0);
+    j.field("rejected_matches", c.rejected_matches);
+    j.field("recovery_searches", c.recovery_searches);
+    j.field("odometry_disagreements", c.odometry_disagreements);
+    j.field("odometry_jumps", c.odom_jumps);
+    j.field("odometry_glitches_between_scans", lt.pose.glitches());
+    j.field("gated_still", c.gated_still);
+    j.field("empty_scans", c.empty_scans);
+    j.field("time_backwards", c.time_backwards);
+    j.field("nodes", c.nodes);
+    j.field("submaps", c.submaps);
+    j.field("recycled_submaps", c.recycled_submaps);
+    j.field("loop_searches", c.loop_searches);
+    j.field("loop_closures", c.loop_closures);
+    j.field("optimisations", c.optimisations);
+    j.field("queue_full", lt.queue_full.load());
+    j.field("no_odometry", k.no_odometry);
+    j.field("still_skipped", k.still_skipped);
+    j.field("behind_skipped", k.behind_skipped);
+    j.field("rate_skipped", k.rate_skipped);
+    j.field("ms_per_scan", k.processed > 0 ? k.busy_ms / static_cast<double>(k.processed) : 0.0);
+    j.field("max_ms_per_scan", k.max_scan_ms);
+    j.field("background_ms_per_scan",
+            k.processed > 0 ? k.background_ms / static_cast<double>(k.processed) : 0.0);
+    j.field("max_background_ms", k.max_background_ms);
+    j.field("memory_bytes", static_cast<std::uint64_t>(lt.slam.arena_bytes() + lt.arena.bytes()));
+  }
+  const SimBackend* sim = p.backend->sim();
+  if (sim != nullptr && p.slam_on) {
+    // Scoring only: the truth never reaches the robot.
+    std::vector<StampedPose> truth, est, odom;
+    for (const hal::sim::TrajectoryPoint& t : sim->plant().truth_samples()) {
+      truth.push_back({t.at, t.pose});
+    }
+    for (const LocalizationSample& s : lt.samples) {
+      est.push_back({s.stamp, s.estimate});
+      odom.push_back({s.stamp, s.odometry});
+    }
+    write_trajectory_error(j, "error", trajectory_error(est, truth));
+    write_trajectory_error(j, "odometry_error", trajectory_error(odom, truth));
+    j.field("samples_dropped", lt.samples_dropped);
+  }
   j.end_object();
 }
 
@@ -471,6 +547,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   for (const core::Arena* a : p.arenas) refused += a->refused();
   j.field("refused_after_start", refused);
   j.field("heap_allocations_after_start", summary.steady_allocations);
+  j.field("optimiser_heap_allocations", summary.optimiser_allocations);
   j.end_object();
 
   write_stream(j, p);
@@ -523,6 +600,7 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   j.end_object();
 
   write_drive(j, p);
+  write_localization(j, p, config_);
   write_navigation(j, p, config_);
 
   write_faults(j, p);

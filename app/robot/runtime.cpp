@@ -85,6 +85,16 @@ TaskFn bind_stair_vision(Runtime::Parts& p) {
              : bind_task<StairVisionTask, &StairVisionTask::run>(p.stair_task);
 }
 
+TaskFn bind_localize(Runtime::Parts& p) {
+  return !p.slam_on ? TaskFn{}
+                    : bind_task<LocalizationTask, &LocalizationTask::run>(p.localization_task);
+}
+TaskFn bind_loop_closure(Runtime::Parts& p) {
+  return !p.slam_on || !p.localization_task.slam_params().loop_closure
+             ? TaskFn{}
+             : bind_task<LocalizationTask, &LocalizationTask::run_background>(p.localization_task);
+}
+
 // ---------------------------------------------------------------------------- assembly
 
 bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
@@ -121,8 +131,9 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   // The drive task first: its odometry is the pose where the backend has no estimator.
   p.drive_task.emplace(rc.base.limits);
   DriveTask& d = *p.drive_task;
-  hal::PoseSource& pose_source =
-      dev.pose_source != nullptr ? *dev.pose_source : static_cast<hal::PoseSource&>(d.odometry);
+  hal::PoseSource* pose_ptr = nullptr;
+  if (!init_localization(pose_ptr, error)) return false;
+  hal::PoseSource& pose_source = *pose_ptr;
 
   // Sensors, each registered by its own stamps through the pose history.
   for (std::size_t i = 0; i < dev.scanner_count; ++i) {
@@ -301,6 +312,76 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
                                {p.tasks, p.task_count}, error);
 }
 
+// The pose every task reads (perception.localization.source in the parameter file).
+bool Runtime::init_localization(hal::PoseSource*& pose, ErrorText& error) {
+  Parts& p = *parts_;
+  const RobotConfig& rc = config_.robot;
+  const RobotDevices& dev = p.dev();
+  const LocalizationConfig& lc = config_.params.localization;
+  DriveTask& d = *p.drive_task;
+  LocalizationTask& lt = p.localization_task;
+  // Twice the robot's limits: faster than that between two readings is an odometry glitch.
+  lt.pose.bind(&d.odometry, dev.start, 2.0 * rc.base.limits.max_linear + 0.5,
+               2.0 * rc.base.limits.max_angular + 0.5);
+  lt.pose_start = dev.start;
+  switch (lc.source) {
+    case LocalizationConfig::Source::kSimulator:
+      if (dev.pose_source == nullptr) {
+        error.set(
+            "init: %s: perception.localization.source: 'simulator' is the simulator's pose; "
+            "a robot without a world needs 'slam' or 'odometry'",
+            config_.params.file.c_str());
+        return false;
+      }
+      pose = dev.pose_source;
+      break;
+    case LocalizationConfig::Source::kOdometry:
+      pose = &lt.pose;  // no scans: the fused odometry from the start
+      break;
+    case LocalizationConfig::Source::kSlam: {
+      std::size_t slot = dev.scanner_count;
+      for (std::size_t i = 0; i < dev.scanner_count; ++i) {
+        if (std::strcmp(dev.scanners[i].name, "horizontal_lidar") == 0) slot = i;
+      }
+      if (slot == dev.scanner_count) {
+        error.set(
+            "init: %s: perception.localization.source: 'slam' needs sensors.horizontal_lidar "
+            "in %s (or source 'odometry')",
+            config_.params.file.c_str(), rc.file.c_str());
+        return false;
+      }
+      const ScannerDevice& sd = dev.scanners[slot];
+      // One sample per scan for the report, for the longest the mission may run.
+      const double rate = 1e9 / static_cast<double>(std::max<core::TimeNs>(
+                                    sd.device->info().scan_period, core::from_ms(1)));
+      const auto samples = static_cast<std::size_t>(
+          std::min(config_.duration_s * rate + 64.0, static_cast<double>(1u << 18)));
+      // The SLAM's odometry-jump gate from this robot's limits (its default suits any robot on
+      // a log): an encoder catching up after a bus outage moves the odometry faster than the
+      // robot can, and the scan match, not that step, must decide the pose.
+      perception::SlamParams sp = lc.slam;
+      sp.max_speed = std::min(sp.max_speed, 1.5 * rc.base.limits.max_linear);
+      sp.max_turn_rate = std::min(sp.max_turn_rate, 1.5 * rc.base.limits.max_angular);
+      if (!lt.init(sp, lc.scan_queue, samples, sd.device->info(), sd.mount, sd.name, error)) {
+        return false;
+      }
+      lt.odometry = &d.odometry;
+      lt.cpu_clock = &p.host_clock;
+      lt.searches_per_cycle = lc.loop_searches_per_cycle;
+      // A little under the period, so that a scan arriving a bit early is not skipped.
+      lt.min_interval = static_cast<core::TimeNs>(0.9e9 / lc.max_rate_hz);
+      lt.events = &p.events;
+      p.scan_task.localizer = &lt;
+      p.scan_task.localizer_slot = slot;
+      p.slam_on = true;
+      pose = &lt.pose;
+      break;
+    }
+  }
+  p.robot_pose = pose;
+  return true;
+}
+
 bool Runtime::init_navigation(const RobotConfig& rc, hal::PoseSource& pose_source,
                               ErrorText& error) {
   Parts& p = *parts_;
@@ -444,11 +525,16 @@ std::vector<MemoryRow> Runtime::memory_rows() const {
                           sizeof(p.can_task) + sizeof(p.global_costmap) + sizeof(p.local_costmap) +
                           sizeof(p.planner) + sizeof(p.dwa) + sizeof(p.navigator) +
                           sizeof(p.planning_task);
+  const LocalizationTask& lt = p.localization_task;
+  const std::size_t localization =
+      sizeof(lt) + lt.arena.bytes() + (p.slam_on ? lt.slam.arena_bytes() : 0);
   const std::size_t app = p.app_arena.bytes() + sizeof(Parts) - scheduler -
-                          (perception - p.perception_arena.bytes()) - (nav - p.nav_arena.bytes());
+                          (perception - p.perception_arena.bytes()) - (nav - p.nav_arena.bytes()) -
+                          sizeof(lt);
   return {{"scheduler", scheduler},
           {p.real_devices ? "hal.linux" : "hal.sim", hal},
           {"perception", perception},
+          {"localization", localization},
           {"nav", nav},
           {"app", app}};
 }

@@ -10,6 +10,7 @@
 #include "control.hpp"
 #include "drive_setup.hpp"
 #include "event_log.hpp"
+#include "localization.hpp"
 #include "planning.hpp"
 #include "stair_task.hpp"
 #include "strider/app/eval.hpp"
@@ -60,6 +61,10 @@ struct Runtime::Parts {
   std::optional<DriveTask> drive_task;
   NavTask nav_task;
   HealthTask health_task;
+  // The pose every task reads (localization.source): the localizer's, or the simulator's.
+  LocalizationTask localization_task;
+  bool slam_on = false;
+  hal::PoseSource* robot_pose = nullptr;
   // Goal navigation (the planning group).
   bool goals_mode = false;
   perception::OccupancyMapper mapper;

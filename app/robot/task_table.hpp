@@ -25,6 +25,8 @@ TaskFn bind_health(Runtime::Parts& p);
 TaskFn bind_mapping(Runtime::Parts& p);
 TaskFn bind_local_plan(Runtime::Parts& p);
 TaskFn bind_stair_vision(Runtime::Parts& p);
+TaskFn bind_localize(Runtime::Parts& p);
+TaskFn bind_loop_closure(Runtime::Parts& p);
 
 enum GroupId : std::uint8_t {
   kFast = 0,
@@ -32,7 +34,8 @@ enum GroupId : std::uint8_t {
   kPerception = 2,
   kSlow = 3,
   kPlanning = 4,
-  kVision = 5
+  kVision = 5,
+  kLocalization = 6
 };
 
 struct GroupRow {
@@ -57,6 +60,7 @@ inline constexpr GroupRow kGroupTable[] = {
   {"slow",      100'000},
   {"planning",  100'000},
   {"vision",     30'000},  // faster than the camera's 30 frames/s, so the FIFO drains
+  {"localization", 25'000},  // the horizontal lidar's 40 Hz
 };
 
 // Budgets are the measured worst case on the development machine with margin; the report's
@@ -78,6 +82,8 @@ inline constexpr TaskRow kTaskTable[] = {
   {"mapping",        kPlanning,      100'000,    20'000,     0, bind_mapping},
   {"local_plan",     kPlanning,      100'000,    40'000,     1, bind_local_plan},
   {"stair_vision",   kVision,         30'000,    12'000,     0, bind_stair_vision},
+  {"localize",       kLocalization,   25'000,     4'000,     0, bind_localize},
+  {"loop_closure",   kLocalization,  100'000,    15'000,     1, bind_loop_closure},
 };
 // clang-format on
 

@@ -1,6 +1,10 @@
 #include "tasks.hpp"
 
+#include "localization.hpp"
+#include "strider/perception/slam_types.hpp"
+
 #include <cmath>
+#include <cstdlib>
 
 namespace strider::app {
 
@@ -30,7 +34,10 @@ void ImuTask::run(core::TimeNs /*now*/) {
           ++gaps;
         }
       }
-      if (g.stamp > yaw.stamp) yaw.stamp = g.stamp;
+      if (g.stamp > yaw.stamp) {
+        yaw.stamp = g.stamp;
+        yaw.rate = w.z;
+      }
     }
     yaw_out.store(yaw);
     last = buffer[n - 1];
@@ -159,6 +166,7 @@ void ScanTask::run(core::TimeNs now) {
     if (s.malformed.note(bad, now, events, s.name)) continue;
     ++s.scans;
     s.last_stamp = scan.stamp;
+    if (localizer != nullptr && i == localizer_slot) localizer->offer(scan);
     if (history->size() == 0) {
       ++no_pose;
       continue;
@@ -309,25 +317,36 @@ void DriveTask::integrate_odometry(core::TimeNs now) {
   const hal::WheelDrives& m = *can->drives;
   double l = 0.0, r = 0.0;
   int nl = 0, nr = 0;
+  // The odometry's time is when the encoders measured (a SYNC answered up to a cycle ago),
+  // not now: a pose stamped late lags the truth by the robot's motion over that time, which
+  // the scan matcher would read as a turn the robot did not make.
+  core::TimeNs stamp_sum = 0;
   for (std::size_t i = 0; i < m.drive_count(); ++i) {
     const hal::AxisStatus a = m.axis(i);
-    if (a.feedback_stamp < 0) return;  // not every wheel reports yet
+    if (a.feedback_stamp < 0 || a.position_stamp < 0) return;  // not every wheel reports yet
     (left[i] ? l : r) += a.position;
     (left[i] ? nl : nr) += 1;
+    stamp_sum += std::min(a.position_stamp, now) - now;  // offsets: no overflow
   }
   if (nl == 0 || nr == 0) return;
   l /= nl;
   r /= nr;
-  // The gyro's turn over the same cycle, while its samples are fresh.
+  const core::TimeNs measured = now + stamp_sum / static_cast<core::TimeNs>(nl + nr);
+  // No new encoder reading since the last step (a bus outage): nothing to integrate yet; the
+  // wheels' travel meanwhile arrives with the next reading.
+  if (have_wheels_ && measured <= last_odom_time_) return;
+  // The gyro's turn over the same interval, at the encoders' time, while its samples are fresh.
   bool gyro = false;
   double gyro_turn = 0.0;
   if (imu_yaw != nullptr) {
     const ImuTask::Yaw y = imu_yaw->load();
-    gyro = y.stamp >= 0 && last_imu_stamp_ >= 0 && now - y.stamp <= ImuTask::kMaxGap &&
-           y.stamp - last_imu_stamp_ <= 2 * ImuTask::kMaxGap;
-    gyro_turn = y.angle - last_imu_yaw_;
+    const bool fresh = y.stamp >= 0 && now - y.stamp <= ImuTask::kMaxGap &&
+                       std::llabs(y.stamp - measured) <= ImuTask::kMaxGap;
+    const double angle = fresh ? y.at(measured) : y.angle;
+    gyro = fresh && last_imu_stamp_ >= 0 && y.stamp - last_imu_stamp_ <= 2 * ImuTask::kMaxGap;
+    gyro_turn = angle - last_imu_yaw_;
     if (y.stamp >= 0) {
-      last_imu_yaw_ = y.angle;
+      last_imu_yaw_ = angle;
       last_imu_stamp_ = y.stamp;
     }
   }
@@ -335,7 +354,7 @@ void DriveTask::integrate_odometry(core::TimeNs now) {
     // The wheels' displacement and turn this cycle, fused with the gyro's turn (bias, slip).
     const nav::VelocityCommand d = kinematics.forward({l - last_left_, r - last_right_});
     perception::OdomFilterInput in;
-    in.dt = core::to_seconds(now - last_odom_time_);
+    in.dt = core::to_seconds(measured - last_odom_time_);
     in.distance = d.linear;
     in.wheel_turn = d.angular;
     in.has_gyro = gyro;
@@ -346,9 +365,19 @@ void DriveTask::integrate_odometry(core::TimeNs now) {
   }
   last_left_ = l;
   last_right_ = r;
-  last_odom_time_ = now;
+  last_odom_time_ = measured;
   have_wheels_ = true;
-  odometry.publish({odom_, now});
+  const std::uint64_t jumps = jump_requests_.load(std::memory_order_acquire);
+  if (jumps != jumps_seen_) {
+    jumps_seen_ = jumps;
+    // The published pose moves by the jump, and the odometry goes on from there: a frame
+    // change T with T * pose = jumped pose.
+    const core::Pose2 j = jump_request_.load();
+    const core::Pose2 was = perception::compose(jump_offset_, odom_);
+    const core::Pose2 now_at{was.x + j.x, was.y + j.y, was.yaw + j.yaw};
+    jump_offset_ = perception::compose(now_at, perception::inverse(odom_));
+  }
+  odometry.publish({perception::compose(jump_offset_, odom_), measured});
 }
 
 void DriveTask::run(core::TimeNs now) {

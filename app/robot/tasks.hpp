@@ -58,6 +58,11 @@ struct ImuTask {
   struct Yaw {
     double angle = 0.0;  // rad since start
     core::TimeNs stamp = -1;
+    double rate = 0.0;  // rad/s at stamp: moves the angle to a nearby time
+    // The angle at t, near stamp (the wheels' measurement time).
+    [[nodiscard]] double at(core::TimeNs t) const {
+      return angle + rate * core::to_seconds(t - stamp);
+    }
   };
   static constexpr core::TimeNs kMaxGap = 100'000'000;  // longer gaps are not integrated
   hal::Imu* imu = nullptr;
@@ -168,6 +173,8 @@ struct ScanTask {
   perception::HitGrid* map = nullptr;
   perception::MapFeed* feed = nullptr;  // the planning group's mapping input (goal navigation)
   EventLog* events = nullptr;
+  struct LocalizationTask* localizer = nullptr;  // takes this slot's scans (localization)
+  std::size_t localizer_slot = 0;
   std::uint64_t read_errors = 0;
   std::uint64_t no_pose = 0;  // scans before the first pose: nothing to register them with
 
@@ -316,6 +323,12 @@ struct DriveTask {
   void request_stop() { stop_requests_.fetch_add(1, std::memory_order_relaxed); }
   // Shutdown: hold (decelerate at the limits) until every wheel is at rest, then report done.
   void request_shutdown() { shutdown_.store(true, std::memory_order_relaxed); }
+  // A fault (simulation): the wheel odometry jumps by (dx, dy, dyaw) in its own frame, as a
+  // glitching encoder would make it; the localizer must not follow. Any thread.
+  void request_odometry_jump(double dx, double dy, double dyaw) {
+    jump_request_.store({dx, dy, dyaw});
+    jump_requests_.fetch_add(1, std::memory_order_release);
+  }
   [[nodiscard]] bool shutdown_done() const {
     return shutdown_done_.load(std::memory_order_acquire);
   }
@@ -331,6 +344,10 @@ struct DriveTask {
   std::uint64_t stops_seen_ = 0;
   std::atomic<bool> shutdown_{false};
   std::atomic<bool> shutdown_done_{false};
+  core::SeqLock<core::Pose2> jump_request_{};
+  std::atomic<std::uint64_t> jump_requests_{0};
+  std::uint64_t jumps_seen_ = 0;
+  core::Pose2 jump_offset_{};  // the injected jumps, summed
   core::TimeNs shutdown_since_ = -1;
   double last_imu_yaw_ = 0.0;
   core::TimeNs last_imu_stamp_ = -1;
@@ -342,7 +359,7 @@ struct DriveTask {
   double last_left_ = 0.0, last_right_ = 0.0;
   bool have_wheels_ = false;
   core::Pose2 odom_{};
-  core::TimeNs last_odom_time_ = -1;
+  core::TimeNs last_odom_time_ = -1;  // the encoders' measurement time of the last step
   perception::OdomFilter odom_filter_{};
 
  public:

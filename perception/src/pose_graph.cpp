@@ -1,5 +1,7 @@
 #include "strider/perception/pose_graph.hpp"
 
+#include "strider/core/alloc_counter.hpp"
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <cmath>
@@ -108,6 +110,9 @@ double PoseGraph2D::cost(double huber_scale, std::size_t* outliers) const {
 }
 
 GraphStats PoseGraph2D::optimize(int max_iterations, double huber_scale) {
+  // Eigen's triplet assembly and sparse LDLT allocate: the declared exception to the
+  // steady-state zero-allocation rule, counted apart (strider/core/alloc_counter.hpp).
+  const core::AllocationExemption exempt;
   GraphStats stats;
   const std::size_t n = poses_.size();
   if (n < 2 || constraints_.empty()) return stats;

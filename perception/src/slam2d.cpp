@@ -76,6 +76,9 @@ struct Slam2D::Impl {
   Pending* pending = nullptr;
   Point2f* pending_points = nullptr;
   std::size_t pending_cap = 256, pending_head = 0, pending_size = 0;
+  std::size_t batch_size = 0;       // pending nodes in the batch being searched (0: none)
+  std::uint32_t cursor_submap = 0;  // a sliced batch goes on at this submap id ...
+  std::size_t cursor_node = 0;      // ... and this node of the batch
   PrecomputedGrid* slots = nullptr;
   std::uint64_t* slot_use = nullptr;
   std::uint64_t use_clock = 0;
@@ -497,24 +500,44 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
   return out;
 }
 
-bool Slam2D::run_background(bool force_optimize) {
+bool Slam2D::run_background(bool force_optimize, std::size_t max_searches) {
   Impl& m = *impl_;
   const SlamParams& p = m.p;
   // A batch of nodes at a time, submap by submap: each submap's pyramid is built once per batch.
-  if (m.pending_size > 0 &&
+  // With max_searches the batch is searched in slices: the cursor (submap id, node) says where
+  // the next call goes on.
+  if (m.batch_size == 0 && m.pending_size > 0 &&
       (force_optimize || m.pending_size >= static_cast<std::size_t>(p.loop_batch))) {
-    for (std::uint32_t k = 0; k < m.finished_count; ++k) {
+    m.batch_size = m.pending_size;
+    m.cursor_submap = 0;
+    m.cursor_node = 0;
+  }
+  if (m.batch_size > 0) {
+    std::size_t searches = 0;
+    bool paused = false;
+    for (std::uint32_t k = 0; k < m.finished_count && !paused; ++k) {
       FinishedSubmap& s = m.finished[(m.oldest_finished + k) % p.max_submaps];
-      if (!s.alive) continue;
+      if (!s.alive || s.id < m.cursor_submap) continue;
       const core::Pose2 g_anchor = m.graph.pose(s.anchor);
       PrecomputedGrid* pre = nullptr;
-      for (std::size_t j = 0; j < m.pending_size; ++j) {
+      for (std::size_t j = s.id == m.cursor_submap ? m.cursor_node : 0; j < m.batch_size; ++j) {
         const Pending& q = m.pending[(m.pending_head + j) % m.pending_cap];
         const NodeRecord& rec = m.nodes[q.node];
         if (s.id == rec.members[0] || s.id == rec.members[1]) continue;
         const core::Pose2 g_node = m.graph.pose(q.node);
         if (std::hypot(g_anchor.x - g_node.x, g_anchor.y - g_node.y) > p.loop_distance) continue;
-        if ((s.search_counter++ % static_cast<std::uint32_t>(p.loop_stride)) != 0) continue;
+        if ((s.search_counter % static_cast<std::uint32_t>(p.loop_stride)) != 0) {
+          ++s.search_counter;
+          continue;
+        }
+        if (max_searches > 0 && searches >= max_searches) {
+          m.cursor_submap = s.id;
+          m.cursor_node = j;
+          paused = true;
+          break;
+        }
+        ++s.search_counter;
+        ++searches;
         if (pre == nullptr) pre = m.precomputed(s, counters_);
         if (pre == nullptr) break;
         ++counters_.loop_searches;
@@ -541,8 +564,10 @@ bool Slam2D::run_background(bool force_optimize) {
         }
       }
     }
-    m.pending_head = (m.pending_head + m.pending_size) % m.pending_cap;
-    m.pending_size = 0;
+    if (paused) return false;
+    m.pending_head = (m.pending_head + m.batch_size) % m.pending_cap;
+    m.pending_size -= m.batch_size;
+    m.batch_size = 0;
   }
   const bool due = m.loops_since_opt > 0 && m.nodes_since_opt >= p.optimize_every;
   if (!(due || (force_optimize && m.loops_since_opt > 0))) return false;

@@ -78,6 +78,22 @@ TEST_P(NavWorld, ReachesEveryReachableGoalWithoutACollision) {
   EXPECT_GT(map["completeness"].as<double>(), 0.2);
   EXPECT_GT(map["occupied_iou"].as<double>(), 0.2);
   EXPECT_EQ(map["samples_dropped"].as<int>(), 0);
+  // The whole run on the estimated pose (SLAM on the horizontal lidar, seeded by the wheels
+  // and the gyro with the robot file's odometry errors), scored against the true trajectory.
+  const YAML::Node loc = r["localization"];
+  ASSERT_EQ(loc["source"].as<std::string>(), "slam");
+  const YAML::Node e = loc["error"];
+  std::printf(
+      "%s: localization ATE rmse %.4f m max %.4f m yaw %.3f deg (odometry alone %.4f m), "
+      "RPE/1 m %.4f m, %.3f ms per scan, %d loop closures\n",
+      r["world"]["name"].as<std::string>().c_str(), e["ate_rmse_m"].as<double>(),
+      e["ate_max_m"].as<double>(), e["yaw_rmse_deg"].as<double>(),
+      loc["odometry_error"]["ate_rmse_m"].as<double>(), e["rpe_1m_trans_m"].as<double>(),
+      loc["ms_per_scan"].as<double>(), loc["loop_closures"].as<int>());
+  EXPECT_GT(e["samples"].as<int>(), 100);
+  EXPECT_LE(e["ate_rmse_m"].as<double>(), 0.05);
+  EXPECT_GT(loc["match_rate"].as<double>(), 0.95);
+  EXPECT_EQ(loc["queue_full"].as<int>(), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -76,7 +76,7 @@ TEST(Run, DefaultMissionReport) {
   EXPECT_EQ(rep["scheduler"]["mode"].as<std::string>(), "lockstep");
   const YAML::Node tasks = rep["scheduler"]["tasks"];
   ASSERT_TRUE(tasks.IsSequence());
-  ASSERT_EQ(tasks.size(), 14U);  // with the planning group's tasks and stair_vision
+  ASSERT_EQ(tasks.size(), 16U);  // with the planning group's, stair_vision and localization's
   for (const auto& t : tasks) {
     const std::string name = t["name"].as<std::string>();
     EXPECT_GT(t["runs"].as<std::uint64_t>(), 0U) << name;
@@ -287,7 +287,11 @@ TEST(Run, FaultsAreInjectedDetectedAndSurvived) {
   EXPECT_GE(r.report["can"]["canopen"]["estop_frames"].as<int>(), 4);  // one per drive
   EXPECT_GT(r.report["sensors"]["horizontal_lidar"]["malformed_scans"].as<int>(), 10);
   EXPECT_GE(r.report["can"]["canopen"]["heartbeat_losses"].as<int>(), 1);
-  EXPECT_GE(safety["pose_jumps"].as<int>(), 1);
+  // pose_jump: the wheel odometry jumped 0.72 m; the localizer did not follow it (the scan
+  // match decided) and the estimate stayed on the true trajectory.
+  const YAML::Node loc = r.report["localization"];
+  EXPECT_GE(loc["odometry_jumps"].as<int>() + loc["odometry_glitches_between_scans"].as<int>(), 1);
+  EXPECT_LT(loc["error"]["ate_max_m"].as<double>(), 0.1);
   EXPECT_TRUE(r.report["mission"]["completed"].as<bool>());
   EXPECT_EQ(r.report["mission"]["collisions"].as<int>(), 0);
 }

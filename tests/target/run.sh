@@ -92,7 +92,17 @@ cp "$candump" "$root/bin/candump"
 if [ -n "$robot_bin" ]; then
   cp "$robot_bin" "$root/bin/strider-robot"
   mkdir -p "$root/config/models"
-  cp "$here/../../config/default.yaml" "$root/config/default.yaml"
+  # The shipped parameters, but the rate-group threads at normal priority: the guest's two TCG
+  # vCPUs run about 20 times slower than a real core, the robot's whole task table (SLAM
+  # included) then needs most of both, and as SCHED_FIFO threads it meets the kernel's
+  # real-time throttling (95 % of each second), which stalls every FIFO thread for tens of
+  # milliseconds at a time: the IMU goes stale and the robot soft-stops. On the robot's own
+  # cores the table needs a fraction of one (docs/localization.md).
+  sed -e 's/^\(    sched_fifo:\) true/\1 false/' "$here/../../config/default.yaml" > "$root/config/default.yaml"
+  grep -q '^    sched_fifo: false' "$root/config/default.yaml" || {
+    echo "target: config/default.yaml has no 'sched_fifo: true' line to turn off" >&2
+    exit 1
+  }
   cp "$here/../../config/models/"*.yml "$root/config/models/"
   cp "$here/robot.sh" "$here/robot_linux.yaml" "$here/mission_robot.yaml" "$root/"
 fi

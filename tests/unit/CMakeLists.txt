@@ -27,6 +27,9 @@ strider_test(strider_unit_drive_task SOURCES test_drive_task.cpp
   LIBS strider::tools strider::hal_sim LABELS unit)
 # The drive's tasks are private to the app; this test reaches them directly.
 target_include_directories(strider_unit_drive_task PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
+strider_test(strider_unit_localization_task SOURCES test_localization_task.cpp
+  LIBS strider::tools LABELS unit)
+target_include_directories(strider_unit_localization_task PRIVATE ${STRIDER_APP_PRIVATE_DIRS})
 strider_test(strider_unit_control SOURCES test_control.cpp LIBS strider::tools LABELS unit)
 target_include_directories(strider_unit_control PRIVATE ${STRIDER_APP_PRIVATE_DIRS} ${CMAKE_SOURCE_DIR}/app/tools)
 strider_test(strider_unit_nav SOURCES test_nav.cpp LIBS strider::nav LABELS unit)

@@ -245,6 +245,13 @@ TEST(Cia402Master, BringsDrivesUpAndFollowsTargets) {
   const double p0 = r.master.status(0).position;
   r.run(1000, 3.0);
   EXPECT_NEAR(r.master.status(0).position - p0, 3.0, 0.1);  // TPDO2 feedback, unwrapped
+  // The position is stamped when its frame arrived (the SYNC the master sent at its last
+  // update, answered a step later), not when the master read it, a control cycle after.
+  for (std::size_t i = 0; i < 4; ++i) {
+    const hal::AxisStatus a = r.master.axis(i);
+    EXPECT_GT(a.position_stamp, r.clock.now() - from_ms(20)) << i;
+    EXPECT_LT(a.position_stamp, r.clock.now()) << i;
+  }
   // Disabled: the drives hold switched on with no torque.
   r.run(1000, 3.0, false);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(r.drives[i].power_state(), co::PowerState::kSwitchedOn);

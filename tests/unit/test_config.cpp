@@ -177,8 +177,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BaseTickBreaksTable", "default.yaml", "base_tick_us: 5000", "base_tick_us: 3000",
                 "default.yaml: scheduler.base_tick_us: expected a divisor of every rate-group "
                 "period (fast 5000, control 20000, perception 25000, slow 100000, planning 100000, "
-                "vision 30000 us), "
+                "vision 30000, localization 25000 us), "
                 "got 3000"},
+        BadCase{"LocalizationSource", "default.yaml", "    source: slam ", "    source: gps ",
+                "default.yaml: perception.localization.source: expected one of: slam, odometry, "
+                "simulator, got 'gps'"},
         BadCase{"UnknownBackend", "robot/p3at_sim.yaml",
                 "      backend: sim\n      device: /dev/serial",
                 "      backend: hokuyo\n      device: /dev/serial",
@@ -283,11 +286,14 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_TRUE(m.robot.coronal_lidar.has_value());
   EXPECT_EQ(m.robot.drives.left.size(), 2U);
   EXPECT_EQ(m.robot.drives.right.size(), 2U);
-  ASSERT_EQ(m.params.groups.size(), 6U);
+  ASSERT_EQ(m.params.groups.size(), 7U);
   EXPECT_EQ(m.params.groups[0].name, "fast");
   EXPECT_EQ(m.params.groups[3].name, "slow");
   EXPECT_EQ(m.params.groups[4].name, "planning");
   EXPECT_EQ(m.params.groups[5].name, "vision");
+  EXPECT_EQ(m.params.groups[6].name, "localization");
+  EXPECT_EQ(m.params.localization.source, LocalizationConfig::Source::kSlam);
+  EXPECT_TRUE(m.params.localization.slam.loop_closure);
   EXPECT_TRUE(m.params.stair_vision.enabled);
   EXPECT_EQ(m.params.stair_vision.vision.dilate_width, 20U);
   EXPECT_EQ(m.params.stair_vision.vision.dilate_height, 10U);

@@ -102,12 +102,14 @@ TEST(SimPlant, TurnsAboutTheEffectiveTrackAndOdometryDrifts) {
   odo.scale_error = 0.1;
   Robot r(odo);
   r.drive(1.5, {});
-  r.drive(4.0, {0.0, 0.5});  // in place at 0.5 rad/s
-  EXPECT_NEAR(r.body.state().yaw_rate, 0.5, 0.01);
+  // The wheels' true radius is the configured one over 1.1: commanded on the encoders, the
+  // body turns (and rolls) 1.1 times slower than the wheels say.
+  r.drive(4.0, {0.0, 0.5});  // in place at 0.5 rad/s by the encoders
+  EXPECT_NEAR(r.body.state().yaw_rate, 0.5 / 1.1, 0.01);
   EXPECT_NEAR(r.body.pose().x, 0.0, 1e-6);
   const double yaw0 = r.body.pose().yaw;
   r.drive(2.0, {0.0, 0.5});
-  EXPECT_NEAR(std::remainder(r.body.pose().yaw - yaw0, 2 * M_PI), 1.0, 0.02);
+  EXPECT_NEAR(std::remainder(r.body.pose().yaw - yaw0, 2 * M_PI), 1.0 / 1.1, 0.02);
   // Straight: the estimate runs 10 % long.
   r.drive(0.5, {});
   const core::Pose2 p0 = r.body.pose();

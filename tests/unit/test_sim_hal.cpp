@@ -234,6 +234,41 @@ TEST(SimLaserScanner, ScansOnScheduleWithWallRanges) {
   EXPECT_EQ(scanner.skipped_scans(), 3U);
 }
 
+TEST(SimLaserScanner, ATurningRobotsScanIsSweptBeamByBeam) {
+  // Each beam is cast from where the body was at its own time (a real scanner's skew): at
+  // 2 rad/s the last beam of a 1081-step sweep sees the room from 2.2 degrees further round.
+  core::Arena arena("t");
+  SimWorld w;
+  make_room(arena, w);
+  SimClock clock;
+  SimBody body;
+  SimScannerConfig cfg = horizontal_scanner();
+  SimLaserScanner swept(cfg, clock, w, body);
+  SimLaserScanner still(cfg, clock, w, body);
+  ASSERT_TRUE(swept.init(arena) && still.init(arena));
+  BodyState b;
+  b.pose = {0.5, -0.3, 0.2};
+  b.yaw_rate = 2.0;
+  b.speed = 0.5;
+  const core::TimeNs now = from_ms(25);  // the scan is complete; step 0 was at 0
+  std::vector<float> r(cfg.info.steps), ref(cfg.info.steps);
+  swept.simulate_sweep(b, now, 0, r.data(), nullptr, false);
+  for (std::uint32_t i : {0U, 300U, 540U, 800U, 1080U}) {
+    const double dt =
+        core::to_seconds(cfg.info.time_increment * static_cast<core::TimeNs>(i) - now);
+    const double mid = b.pose.yaw + 0.5 * b.yaw_rate * dt;
+    const core::Pose2 at{b.pose.x + b.speed * dt * std::cos(mid),
+                         b.pose.y + b.speed * dt * std::sin(mid), b.pose.yaw + b.yaw_rate * dt};
+    still.simulate(at, ref.data(), nullptr, false);
+    EXPECT_NEAR(r[i], ref[i], 1e-5) << "beam " << i;
+  }
+  // Not the scan from one pose: the room's walls are hit at other ranges.
+  still.simulate(b.pose, ref.data(), nullptr, false);
+  int differ = 0;
+  for (std::uint32_t i = 0; i < cfg.info.steps; ++i) differ += std::fabs(r[i] - ref[i]) > 0.01F;
+  EXPECT_GT(differ, 500);
+}
+
 TEST(SimLaserScanner, SameSeedSameNoise) {
   core::Arena arena("t");
   SimWorld w;

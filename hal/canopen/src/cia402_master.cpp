@@ -115,6 +115,7 @@ AxisStatus Cia402Master::axis(std::size_t i) const {
   a.velocity = st.velocity;
   a.position = st.position;
   a.feedback_stamp = st.feedback_stamp;
+  a.position_stamp = st.position_stamp;
   a.fault_code = st.last_emcy;
   return a;
 }
@@ -145,6 +146,7 @@ void Cia402Master::enter(Drive& d, DrivePhase p, core::TimeNs now) {
 void Cia402Master::restart(Drive& d, core::TimeNs now) {
   d.last_heartbeat = -1;
   d.status.feedback_stamp = -1;
+  d.status.position_stamp = -1;
   d.have_position = false;
   send(nmt_frame(NmtCommand::kResetCommunication, d.spec.node_id));
   enter(d, DrivePhase::kWaitBoot, now);
@@ -227,6 +229,7 @@ void Cia402Master::handle(const CanFrame& f, core::TimeNs now) {
     }
     d->last_raw_position = raw;
     d->have_position = true;
+    st.position_stamp = f.stamp > 0 ? f.stamp : now;
     return;
   }
   if (fn == kSdoResponse) {

@@ -143,6 +143,7 @@ void OdriveMaster::handle(const CanFrame& f, core::TimeNs now) {
   a->status.position = pos * k;
   a->status.velocity = vel * k;
   a->status.feedback_stamp = now;
+  a->status.position_stamp = f.stamp > 0 ? f.stamp : now;
 }
 
 void OdriveMaster::advance(Axis& a, core::TimeNs now) {

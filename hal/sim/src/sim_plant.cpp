@@ -7,6 +7,7 @@ namespace strider::hal::sim {
 namespace {
 constexpr double kTrajectoryStep = 0.2;   // m between recorded true poses
 constexpr double kTrajectoryTurn = 0.25;  // rad between recorded true poses
+constexpr double kSlipTau = 0.5;          // s, correlation time of the yaw slip
 }  // namespace
 
 core::Status SimPoseSource::read(PoseEstimate& out) {
@@ -44,7 +45,7 @@ bool SimPlant::init(core::Arena& arena, const PlantConfig& cfg, const PlantWheel
   }
   estimate_ = body.pose();
   return collision_log_.init(arena, cfg.collision_capacity) &&
-         trajectory_.init(arena, cfg.trajectory_capacity);
+         trajectory_.init(arena, cfg.trajectory_capacity) && truth_.init(arena, cfg.truth_capacity);
 }
 
 int SimPlant::drive_index(std::uint8_t node) const {
@@ -69,6 +70,7 @@ void SimPlant::step(core::TimeNs now) {
     last_ = now;
     pose_source_.publish({estimate_, now});
     (void)trajectory_.push_back({now, body_->pose()});
+    (void)truth_.push_back({now, body_->pose()});
     return;
   }
   const double dt = core::to_seconds(now - last_);
@@ -82,10 +84,21 @@ void SimPlant::step(core::TimeNs now) {
     (wheels_[i].left ? left : right) += w;
     (wheels_[i].left ? nl : nr) += 1;
   }
-  const double vl = nl > 0 ? left / nl * cfg_.wheel_radius : 0.0;
-  const double vr = nr > 0 ? right / nr * cfg_.wheel_radius : 0.0;
+  // The wheels' true radius: the configured one over (1 + scale error), so the encoders
+  // over-report the distance by the scale error.
+  const double radius = cfg_.wheel_radius / (1.0 + cfg_.odometry.scale_error);
+  const double vl = nl > 0 ? left / nl * radius : 0.0;
+  const double vr = nr > 0 ? right / nr * radius : 0.0;
   const double v = 0.5 * (vl + vr);
-  const double w = (vr - vl) / cfg_.effective_track;
+  double w = (vr - vl) / cfg_.effective_track;
+  // Yaw slip the wheels do not see (the gyro does): a slowly varying turn rate (first order,
+  // kSlipTau) whose integral is a random walk of yaw_drift rad per sqrt(m) rolled.
+  if (dt > 0.0 && v != 0.0 && cfg_.odometry.yaw_drift > 0.0) {
+    const double sigma = cfg_.odometry.yaw_drift * std::sqrt(std::fabs(v) / (2.0 * kSlipTau));
+    slip_rate_ +=
+        -slip_rate_ / kSlipTau * dt + sigma * std::sqrt(2.0 * dt / kSlipTau) * rng_.normal();
+    w += slip_rate_;
+  }
 
   BodyState s = body_->state();
   const double mid = s.pose.yaw + 0.5 * w * dt;
@@ -143,6 +156,7 @@ void SimPlant::step(core::TimeNs now) {
   }
   pose_source_.publish({reported, now});
 
+  if (now - truth_.back().at >= kTruthPeriod) (void)truth_.push_back({now, s.pose});
   const TrajectoryPoint& last = trajectory_.back();
   if (std::hypot(s.pose.x - last.pose.x, s.pose.y - last.pose.y) >= kTrajectoryStep ||
       std::fabs(std::remainder(s.pose.yaw - last.pose.yaw, 2.0 * M_PI)) >= kTrajectoryTurn) {

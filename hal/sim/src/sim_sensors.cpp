@@ -99,28 +99,30 @@ bool SimLaserScanner::init(core::Arena& arena) {
   return true;
 }
 
+void SimLaserScanner::finish_beam(std::uint32_t i, const Hit& h, const core::Vec3& dir,
+                                  float* ranges, float* intensities, bool noise) {
+  const LaserScannerInfo& in = cfg_.info;
+  float r = kNaN;
+  float intensity = 0.0F;
+  if (h.valid()) {
+    const double cos_inc = std::fabs(dir.dot(h.normal));
+    if (cos_inc >= cos_grazing_) {
+      const double m = noise ? h.range + rng_.normal() * sigma_at(cfg_.noise, h.range) : h.range;
+      if (m >= in.range_min && m <= in.range_max) {
+        r = static_cast<float>(m);
+        intensity = static_cast<float>(4000.0 * reflectivity(h.kind) * cos_inc);
+      }
+    }
+  }
+  ranges[i] = r;
+  if (intensities != nullptr) intensities[i] = intensity;
+}
+
 void SimLaserScanner::simulate(const core::Pose2& body, float* ranges, float* intensities,
                                bool noise) {
   const LaserScannerInfo& in = cfg_.info;
   const double c = std::cos(body.yaw), s = std::sin(body.yaw);
   const core::Vec3 origin = rotate_yaw(c, s, cfg_.mount.t) + core::Vec3{body.x, body.y, 0.0};
-  auto finish = [&](std::uint32_t i, const Hit& h) {
-    float r = kNaN;
-    float intensity = 0.0F;
-    if (h.valid()) {
-      const core::Vec3 d = rotate_yaw(c, s, dirs_[i]);
-      const double cos_inc = std::fabs(d.dot(h.normal));
-      if (cos_inc >= cos_grazing_) {
-        const double m = noise ? h.range + rng_.normal() * sigma_at(cfg_.noise, h.range) : h.range;
-        if (m >= in.range_min && m <= in.range_max) {
-          r = static_cast<float>(m);
-          intensity = static_cast<float>(4000.0 * reflectivity(h.kind) * cos_inc);
-        }
-      }
-    }
-    ranges[i] = r;
-    if (intensities != nullptr) intensities[i] = intensity;
-  };
   if (fan_) {
     const double ux = c * ex_ - s * ey_, uy = s * ex_ + c * ey_;
     world_.cast_column(origin, ux, uy, {slopes_.data(), n_plus_}, in.range_max,
@@ -130,11 +132,48 @@ void SimLaserScanner::simulate(const core::Pose2& body, float* ranges, float* in
     for (std::size_t k = n_plus_ + n_minus_; k < order_.size(); ++k) {
       hits_[k] = world_.cast(origin, rotate_yaw(c, s, dirs_[order_[k]]), in.range_max, scratch_);
     }
-    for (std::size_t k = 0; k < order_.size(); ++k) finish(order_[k], hits_[k]);
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      const std::uint32_t i = order_[k];
+      finish_beam(i, hits_[k], rotate_yaw(c, s, dirs_[i]), ranges, intensities, noise);
+    }
   } else {
     for (std::uint32_t i = 0; i < in.steps; ++i) {
-      finish(i, world_.cast(origin, rotate_yaw(c, s, dirs_[i]), in.range_max, scratch_));
+      const core::Vec3 d = rotate_yaw(c, s, dirs_[i]);
+      finish_beam(i, world_.cast(origin, d, in.range_max, scratch_), d, ranges, intensities, noise);
     }
+  }
+}
+
+namespace {
+// The body dt seconds from the state, at its speed and turn rate (over one sweep, tens of
+// milliseconds, the robot's acceleration moves it by well under a millimetre more).
+core::Pose2 extrapolate(const BodyState& b, double dt) {
+  const double mid = b.pose.yaw + 0.5 * b.yaw_rate * dt;
+  return {b.pose.x + b.speed * dt * std::cos(mid), b.pose.y + b.speed * dt * std::sin(mid),
+          b.pose.yaw + b.yaw_rate * dt};
+}
+}  // namespace
+
+void SimLaserScanner::simulate_sweep(const BodyState& body, core::TimeNs now,
+                                     core::TimeNs first_beam, float* ranges, float* intensities,
+                                     bool noise) {
+  const LaserScannerInfo& in = cfg_.info;
+  if (fan_) {
+    // The fan's column casts share one pose: the sweep's middle.
+    const core::TimeNs mid =
+        first_beam + in.time_increment * static_cast<core::TimeNs>(in.steps) / 2;
+    simulate(extrapolate(body, core::to_seconds(mid - now)), ranges, intensities, noise);
+    return;
+  }
+  // Each beam from where the robot was when the mirror pointed it: a moving robot's scan is
+  // skewed as a real sweep is, and the localizer's de-skew has something true to undo.
+  for (std::uint32_t i = 0; i < in.steps; ++i) {
+    const core::TimeNs t = first_beam + in.time_increment * static_cast<core::TimeNs>(i);
+    const core::Pose2 p = extrapolate(body, core::to_seconds(t - now));
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    const core::Vec3 origin = rotate_yaw(c, s, cfg_.mount.t) + core::Vec3{p.x, p.y, 0.0};
+    const core::Vec3 d = rotate_yaw(c, s, dirs_[i]);
+    finish_beam(i, world_.cast(origin, d, in.range_max, scratch_), d, ranges, intensities, noise);
   }
 }
 
@@ -160,9 +199,10 @@ core::Status SimLaserScanner::read_scan(LaserScan& scan) {
       if (intens != nullptr) intens[i] = 0.0F;
     }
   } else {
-    simulate(body_.pose(), scan.ranges.data(), intens, true);
+    simulate_sweep(body_.state(), clock_.now(), k * in.scan_period, scan.ranges.data(), intens,
+                   true);
   }
-  scan.stamp = k * in.scan_period;
+  scan.stamp = k * in.scan_period;  // step 0's time
   scan.count = in.steps;
   scan.sequence = sequence_++;
   return core::Status::ok();

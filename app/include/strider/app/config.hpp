@@ -19,6 +19,7 @@
 #include "strider/nav/navigator.hpp"
 #include "strider/perception/occupancy_map.hpp"
 #include "strider/perception/params.hpp"
+#include "strider/perception/slam2d.hpp"
 #include "strider/perception/stair_classifier.hpp"
 #include "strider/perception/stair_vision.hpp"
 #include "strider/perception/structures.hpp"
@@ -234,6 +235,19 @@ struct StairVisionConfig {
   std::uint32_t confirm_frames = 3;  // camera-only flights count from this many detections
 };
 
+// The robot's pose estimate (docs/localization.md).
+struct LocalizationConfig {
+  enum class Source { kSlam, kOdometry, kSimulator };
+  // slam: the horizontal lidar matched against its submaps, seeded by the fused wheel + gyro
+  // odometry; odometry: the fused odometry alone; simulator: the simulator's pose with the
+  // robot file's odometry errors (simulation only, for comparisons).
+  Source source = Source::kSlam;
+  perception::SlamParams slam{};
+  std::uint32_t scan_queue = 8;               // scans between scan_ingest and the localizer
+  double max_rate_hz = 40.0;                  // scans matched per second at most
+  std::uint32_t loop_searches_per_cycle = 4;  // loop-closure searches per localization cycle
+};
+
 struct ParamsConfig {
   std::string file;
   std::int64_t base_tick_us = 5000;
@@ -243,6 +257,7 @@ struct ParamsConfig {
   perception::StreamingParams streaming{};
   perception::StructureParams structures{};
   StairVisionConfig stair_vision{};
+  LocalizationConfig localization{};
   NavigationConfig navigation{};
   double progress_period_s = 10.0;
 };

@@ -60,6 +60,8 @@ struct RunSummary {
   // Heap allocations between the start barrier and the end of the loop, counted by the
   // executable's counting allocator; -1: not counted (tests, the asan build).
   std::int64_t steady_allocations = -1;
+  // Apart from those: the pose-graph optimiser's (Eigen; docs/localization.md).
+  std::int64_t optimiser_allocations = -1;
 };
 
 class Runtime {
@@ -105,6 +107,7 @@ class Runtime {
   // written into `why` when given.
   [[nodiscard]] bool devices_up(char* why, std::size_t size) const;
   void shut_down();  // real devices: decelerate to rest before the drives are disabled
+  [[nodiscard]] bool init_localization(hal::PoseSource*& pose, ErrorText& error);
   [[nodiscard]] bool init_navigation(const RobotConfig& rc, hal::PoseSource& pose_source,
                                      ErrorText& error);
   MissionConfig config_;

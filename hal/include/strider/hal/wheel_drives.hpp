@@ -54,6 +54,10 @@ struct AxisStatus {
   double velocity = 0.0;  // wheel rad/s
   double position = 0.0;  // wheel rad, unwrapped, from the encoder
   core::TimeNs feedback_stamp = -1;
+  // When the position was measured: its frame's receive time (the kernel's stamp on Linux; on
+  // a SYNC-driven CANopen bus within one bus transfer of the SYNC the drive sampled at), not
+  // when the master read it, up to a control cycle later. Odometry is stamped with it.
+  core::TimeNs position_stamp = -1;
   std::uint32_t fault_code = 0;  // protocol specific (CiA 402 EMCY / 0x603F, ODrive axis error)
 };
 

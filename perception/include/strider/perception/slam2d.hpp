@@ -119,8 +119,9 @@ class Slam2D {
   // Real-time: one scan. Never allocates.
   ScanResult add_scan(const LaserScan& scan);
   // Background: loop-closure searches for the pending nodes and, when due (or forced), the
-  // optimisation. Returns true when the graph changed.
-  bool run_background(bool force_optimize);
+  // optimisation. max_searches > 0 bounds the searches of one call (the batch goes on at the
+  // next). Returns true when the graph changed.
+  bool run_background(bool force_optimize, std::size_t max_searches = 0);
   // Map-frame pose of a scan after the latest optimisation (its reference node's pose and the
   // local motion since).
   [[nodiscard]] core::Pose2 pose_of(const ScanResult& r) const;

@@ -59,6 +59,7 @@ struct DriveStatus {
   double velocity = 0.0;  // wheel rad/s from TPDO1
   double position = 0.0;  // wheel rad from TPDO2, unwrapped
   core::TimeNs feedback_stamp = -1;
+  core::TimeNs position_stamp = -1;  // TPDO2's receive time
   std::uint16_t last_emcy = 0;
   std::uint32_t last_abort = 0;
 };

@@ -2,8 +2,11 @@
 // The simulated robot's physics: the CiA 402 drives on the simulated CAN bus turn the wheels,
 // skid-steer kinematics move the body, collisions with the world's solids stop it (and are
 // counted against ground truth), and a simulated pose estimator reports the pose with
-// configurable odometry drift and noise. Stepped at a fixed period by the SimClock in lockstep,
-// or by its own thread on the host clock in real-time mode.
+// configurable odometry drift and noise. The same errors act on the body itself: the wheels'
+// true radius differs from the configured one by the scale error and the body slips in yaw by
+// the drift's random walk, so the encoders and the gyro disagree the way a real skid-steer
+// base's do, and an estimator fed by them drifts. Stepped at a fixed period by the SimClock in
+// lockstep, or by its own thread on the host clock in real-time mode.
 #include <atomic>
 #include <cstdint>
 
@@ -44,6 +47,7 @@ struct PlantConfig {
   double collision_height = 0.5;                 // solids starting above this pass over the robot
   core::TimeNs step = core::from_ms(1);
   std::size_t trajectory_capacity = 4096;
+  std::size_t truth_capacity = 8192;  // true poses sampled every kTruthPeriod (scoring)
   std::size_t collision_capacity = 64;
   OdometryErrors odometry{};
   std::uint64_t seed = 5;
@@ -75,6 +79,7 @@ class SimPoseSource final : public PoseSource {
 class SimPlant final : public SimClock::Stepper {
  public:
   static constexpr std::size_t kMaxWheels = 8;
+  static constexpr core::TimeNs kTruthPeriod = 50'000'000;  // 20 Hz true-pose samples
 
   [[nodiscard]] bool init(core::Arena& arena, const PlantConfig& cfg, const PlantWheel* wheels,
                           std::size_t wheel_count, const SimWorld& world, SimBody& body,
@@ -102,6 +107,8 @@ class SimPlant final : public SimClock::Stepper {
   }
   [[nodiscard]] const core::FixedVector<TrajectoryPoint>& trajectory() const { return trajectory_; }
   [[nodiscard]] std::uint64_t trajectory_dropped() const { return trajectory_dropped_; }
+  // The true pose every kTruthPeriod, for scoring an estimator (never for the robot).
+  [[nodiscard]] const core::FixedVector<TrajectoryPoint>& truth_samples() const { return truth_; }
 
  private:
   PlantConfig cfg_{};
@@ -117,6 +124,7 @@ class SimPlant final : public SimClock::Stepper {
   core::Rng rng_{1};
   core::Pose2 estimate_{};
   double yaw_error_ = 0.0;
+  double slip_rate_ = 0.0;  // rad/s the body turns beyond what the wheels say
   double pending_jump_[3] = {0, 0, 0};
   std::atomic<bool> jump_requested_{false};
   core::TimeNs last_ = -1;
@@ -126,6 +134,7 @@ class SimPlant final : public SimClock::Stepper {
   core::FixedVector<CollisionEvent> collision_log_;
   core::FixedVector<TrajectoryPoint> trajectory_;
   std::uint64_t trajectory_dropped_ = 0;
+  core::FixedVector<TrajectoryPoint> truth_;
   void (*hook_)(void*, core::TimeNs) = nullptr;
   void* hook_ctx_ = nullptr;
 };

@@ -65,8 +65,15 @@ class SimLaserScanner final : public LaserScanner {
   SensorFaults& faults() { return faults_; }
   // Casts one scan at the body pose into `ranges` (noise-free when `noise` is false).
   void simulate(const core::Pose2& body, float* ranges, float* intensities, bool noise);
+  // Casts the scan whose step 0 is at first_beam as the mirror sweeps it: beam i from the body
+  // at first_beam + i * time_increment, moved from `body` (its state at `now`) at its speed
+  // and turn rate. A vertical fan casts at the sweep's middle (its rays share one pose).
+  void simulate_sweep(const BodyState& body, core::TimeNs now, core::TimeNs first_beam,
+                      float* ranges, float* intensities, bool noise);
 
  private:
+  void finish_beam(std::uint32_t i, const Hit& h, const core::Vec3& dir, float* ranges,
+                   float* intensities, bool noise);
   SimScannerConfig cfg_;
   const Clock& clock_;
   const SimWorld& world_;
