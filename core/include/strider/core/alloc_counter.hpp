@@ -17,10 +17,15 @@ extern std::atomic<std::uint64_t> g_frees;
 extern std::atomic<std::uint64_t> g_exempt_allocations;
 extern thread_local int t_allocation_exemption __attribute__((tls_model("initial-exec")));
 
+// Out of line (core/src/alloc_exemption.cpp): UBSan's null check misreads an initial-exec
+// thread-local's address in inlined code.
+void enter_allocation_exemption();
+void leave_allocation_exemption();
+
 class AllocationExemption {
  public:
-  AllocationExemption() { ++t_allocation_exemption; }
-  ~AllocationExemption() { --t_allocation_exemption; }
+  AllocationExemption() { enter_allocation_exemption(); }
+  ~AllocationExemption() { leave_allocation_exemption(); }
   AllocationExemption(const AllocationExemption&) = delete;
   AllocationExemption& operator=(const AllocationExemption&) = delete;
 };
