@@ -92,15 +92,16 @@ cp "$candump" "$root/bin/candump"
 if [ -n "$robot_bin" ]; then
   cp "$robot_bin" "$root/bin/strider-robot"
   mkdir -p "$root/config/models"
-  # The shipped parameters, but the rate-group threads at normal priority: the guest's two TCG
-  # vCPUs run about 20 times slower than a real core, the robot's whole task table (SLAM
-  # included) then needs most of both, and as SCHED_FIFO threads it meets the kernel's
-  # real-time throttling (95 % of each second), which stalls every FIFO thread for tens of
-  # milliseconds at a time: the IMU goes stale and the robot soft-stops. On the robot's own
-  # cores the table needs a fraction of one (docs/localization.md).
-  sed -e 's/^\(    sched_fifo:\) true/\1 false/' "$here/../../config/default.yaml" > "$root/config/default.yaml"
-  grep -q '^    sched_fifo: false' "$root/config/default.yaml" || {
-    echo "target: config/default.yaml has no 'sched_fifo: true' line to turn off" >&2
+  # The shipped parameters with two changes for the guest, whose TCG vCPUs run 20 (amd64) to
+  # 40 (arm64) times slower than a real core: the rate-group threads at normal priority (as
+  # SCHED_FIFO threads the whole task table meets the kernel's real-time throttling, which
+  # stalls the IMU task for tens of milliseconds) and the localizer matching 8 scans a second
+  # instead of 40 (matching all takes most of a vCPU there and starves the IMU task).
+  sed -e 's/^\(    sched_fifo:\) true/\1 false/' -e 's/^\(    max_rate_hz:\) 40 /\1 8 /' \
+    "$here/../../config/default.yaml" > "$root/config/default.yaml"
+  grep -q '^    sched_fifo: false' "$root/config/default.yaml" &&
+    grep -q '^    max_rate_hz: 8 ' "$root/config/default.yaml" || {
+    echo "target: config/default.yaml lacks the 'sched_fifo: true' or 'max_rate_hz: 40' line" >&2
     exit 1
   }
   cp "$here/../../config/models/"*.yml "$root/config/models/"
