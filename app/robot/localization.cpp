@@ -141,7 +141,7 @@ void LocalizationTask::run(core::TimeNs now) {
     ls.angle_min = angle_min;
     ls.angle_increment = angle_increment;
     ls.sensor_x = sensor_x;
-    ls.odom = odom_history.at(scan.stamp);
+    ls.odom = odom_now;
     ls.has_odom = true;
     const std::uint64_t jumps = slam.counters().odom_jumps;
     const perception::ScanResult r = slam.add_scan(ls);
