@@ -250,6 +250,7 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("recovery_searches", c.recovery_searches);
     j.field("odometry_disagreements", c.odometry_disagreements);
     j.field("odometry_jumps", c.odom_jumps);
+    j.field("odometry_catch_ups", c.odom_catch_ups);
     j.field("odometry_glitches_between_scans", lt.pose.glitches());
     j.field("gated_still", c.gated_still);
     j.field("empty_scans", c.empty_scans);

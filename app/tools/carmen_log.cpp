@@ -1,5 +1,6 @@
 #include "carmen_log.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -137,6 +138,15 @@ bool parse_robotlaser(Fields& f, CarmenScan& s, std::size_t line, std::string& e
 }
 
 }  // namespace
+
+perception::SlamParams log_slam_params(std::size_t scans, std::size_t max_beams) {
+  perception::SlamParams p;
+  p.max_nodes = scans + 2;
+  p.max_points = std::max<std::size_t>(max_beams, 8);
+  p.local_weights.translation = 3.0;
+  p.local_weights.rotation = 0.0;
+  return p;
+}
 
 perception::LaserScan to_laser_scan(const CarmenScan& s, double sensor_x) {
   perception::LaserScan scan;

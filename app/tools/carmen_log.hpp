@@ -28,6 +28,13 @@ struct CarmenLog {
 // The estimator's view of a scan (pointing into s); sensor_x < -100 keeps the log's own offset.
 [[nodiscard]] perception::LaserScan to_laser_scan(const CarmenScan& s, double sensor_x = -1000.0);
 
+// The estimator's parameters for a logged robot: scans + wheel odometry, no gyro. Such
+// odometry turns far worse than the scan match (MIT CSAIL: 2.9 degrees of rotation error on the
+// short relations against the match's 0.4), so the refinement is not pulled towards its turn
+// and only weakly towards its translation; chosen on the first half of the MIT CSAIL relations
+// (docs/localization.md). Capacities from the log's size.
+[[nodiscard]] perception::SlamParams log_slam_params(std::size_t scans, std::size_t max_beams);
+
 // False with "line N: why" in error.
 [[nodiscard]] bool parse_carmen(std::string_view text, CarmenLog& out, std::string& error);
 

@@ -55,13 +55,6 @@ bool read_file(const std::string& path, std::string& text) {
   return true;
 }
 
-perception::SlamParams slam_params_for(std::size_t scans, std::size_t max_beams) {
-  perception::SlamParams p;
-  p.max_nodes = scans + 2;
-  p.max_points = std::max<std::size_t>(max_beams, 8);
-  return p;
-}
-
 // The estimator's knobs by name (--set key=value), for experiments on a log.
 bool set_param(perception::SlamParams& p, std::string_view kv) {
   const std::size_t eq = kv.find('=');
@@ -109,6 +102,7 @@ bool set_param(perception::SlamParams& p, std::string_view kv) {
       {"odometry_disagreement", nullptr, &p.odometry_disagreement, nullptr, nullptr},
       {"huber_scale", &p.huber_scale, nullptr, nullptr, nullptr},
       {"optimize_every", nullptr, nullptr, &p.optimize_every, nullptr},
+      {"odometry_stall_max", &p.odometry_stall_max, nullptr, nullptr, nullptr},
   };
   for (const Knob& k : knobs) {
     if (key != k.name) continue;
@@ -277,7 +271,7 @@ int cmd_slam(int argc, const char* const* argv, std::FILE* out, std::FILE* err) 
                            out, err);
   }
   auto slam = std::make_unique<perception::Slam2D>();
-  perception::SlamParams params = slam_params_for(log.scans.size(), max_beams);
+  perception::SlamParams params = log_slam_params(log.scans.size(), max_beams);
   for (const std::string& kv : sets) {
     if (!set_param(params, kv))
       return usage_error(err, "slam", "--set: unknown key or bad value '" + kv + "'");
@@ -316,7 +310,8 @@ int cmd_slam(int argc, const char* const* argv, std::FILE* out, std::FILE* err) 
   std::fprintf(
       out,
       "slam matched=%llu rejected=%llu empty=%llu invalid_readings=%llu time_backwards=%llu "
-      "odom_jumps=%llu nodes=%llu submaps=%llu loop_searches=%llu precomputed=%llu "
+      "odom_jumps=%llu odom_catch_ups=%llu nodes=%llu submaps=%llu loop_searches=%llu "
+      "precomputed=%llu "
       "optimisations=%llu "
       "memory_mb=%.1f\n",
       static_cast<unsigned long long>(c.matched),
@@ -324,7 +319,8 @@ int cmd_slam(int argc, const char* const* argv, std::FILE* out, std::FILE* err) 
       static_cast<unsigned long long>(c.empty_scans),
       static_cast<unsigned long long>(c.invalid_readings),
       static_cast<unsigned long long>(c.time_backwards),
-      static_cast<unsigned long long>(c.odom_jumps), static_cast<unsigned long long>(c.nodes),
+      static_cast<unsigned long long>(c.odom_jumps),
+      static_cast<unsigned long long>(c.odom_catch_ups), static_cast<unsigned long long>(c.nodes),
       static_cast<unsigned long long>(c.submaps), static_cast<unsigned long long>(c.loop_searches),
       static_cast<unsigned long long>(c.precompute_misses),
       static_cast<unsigned long long>(c.optimisations),

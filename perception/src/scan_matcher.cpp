@@ -215,7 +215,12 @@ bool CorrelativeMatcher::init(core::Arena& arena, const MatcherLimits& limits) {
   limits_ = limits;
   cells_ = arena.allocate<std::int32_t>(limits.max_angles * limits.max_points * 2);
   candidates_ = arena.allocate<Candidate>(limits.max_candidates);
-  return cells_ != nullptr && candidates_ != nullptr;
+  flat_ = arena.allocate<std::int32_t>(limits.max_angles * limits.max_points);
+  inside_ = arena.allocate<std::int32_t>(limits.max_angles);
+  edge_ = arena.allocate<std::int32_t>(limits.max_angles);
+  off_ = arena.allocate<std::int32_t>(limits.max_angles);
+  return cells_ != nullptr && candidates_ != nullptr && flat_ != nullptr && inside_ != nullptr &&
+         edge_ != nullptr && off_ != nullptr;
 }
 
 int CorrelativeMatcher::angle_steps(const GridView& grid, const Point2f* pts, std::size_t n,
@@ -272,17 +277,14 @@ SearchResult CorrelativeMatcher::search_window(const GridView& grid, const Point
   const int angles = angle_steps(grid, pts, n, window, step);
   const std::size_t used = discretise(grid, pts, n, prior, angles, step);
   const int lin = static_cast<int>(std::ceil(window.linear / grid.resolution));
-  const float* prob = match_table().prob;
+  classify(0, grid.width, grid.height, lin);
   const float inv_n = 1.0F / static_cast<float>(used);
   float best_value = -1.0F;
   for (int k = 0; k < angle_count_; ++k) {
-    const std::int32_t* c = cells_ + static_cast<std::size_t>(k) * limits_.max_points * 2;
     const double dyaw = (k - angles) * step;
     for (int oy = -lin; oy <= lin; ++oy) {
       for (int ox = -lin; ox <= lin; ++ox) {
-        float sum = 0.0F;
-        for (std::size_t j = 0; j < used; ++j)
-          sum += prob[grid.at(c[2 * j] + ox, c[2 * j + 1] + oy)];
+        const float sum = sum_shifted(grid.cells, grid.width, k, ox, oy, nullptr, 0, &grid);
         const double dx = ox * grid.resolution, dy = oy * grid.resolution;
         const float score = sum * inv_n;
         const auto value =
@@ -300,15 +302,54 @@ SearchResult CorrelativeMatcher::search_window(const GridView& grid, const Point
   return best;
 }
 
+void CorrelativeMatcher::classify(int pad, int width, int height, int lin) {
+  for (int k = 0; k < angle_count_; ++k) {
+    std::int32_t* c = cells_ + static_cast<std::size_t>(k) * limits_.max_points * 2;
+    std::int32_t* f = flat_ + static_cast<std::size_t>(k) * limits_.max_points;
+    std::size_t inside = 0, edge = 0, off = 0;
+    for (std::size_t j = 0; j < points_; ++j) {
+      const int cx = c[2 * j], cy = c[2 * j + 1];
+      const int x = cx + pad, y = cy + pad;
+      if (x + lin < 0 || y + lin < 0 || x - lin >= width || y - lin >= height) {
+        ++off;
+      } else if (x - lin >= 0 && y - lin >= 0 && x + lin < width && y + lin < height) {
+        f[inside++] = y * width + x;
+      } else {  // compacted in place: edge <= j, and this point is read before it is written
+        c[2 * edge] = cx;
+        c[2 * edge + 1] = cy;
+        ++edge;
+      }
+    }
+    inside_[k] = static_cast<std::int32_t>(inside);
+    edge_[k] = static_cast<std::int32_t>(edge);
+    off_[k] = static_cast<std::int32_t>(off);
+  }
+}
+
+float CorrelativeMatcher::sum_shifted(const std::uint8_t* cells, int width, int angle, int ox,
+                                      int oy, const PrecomputedGrid* pre, int level,
+                                      const GridView* grid) const {
+  const float* prob = match_table().prob;
+  const auto a = static_cast<std::size_t>(angle);
+  const std::int32_t* f = flat_ + a * limits_.max_points;
+  const std::int32_t shift = oy * width + ox;
+  float sum = static_cast<float>(off_[a]) * prob[0];
+  const auto inside = static_cast<std::size_t>(inside_[a]);
+  const auto edge = static_cast<std::size_t>(edge_[a]);
+  for (std::size_t j = 0; j < inside; ++j) sum += prob[cells[f[j] + shift]];
+  const std::int32_t* c = cells_ + a * limits_.max_points * 2;
+  for (std::size_t j = 0; j < edge; ++j) {
+    const int x = c[2 * j] + ox, y = c[2 * j + 1] + oy;
+    sum += prob[pre != nullptr ? pre->at(level, x, y) : grid->at(x, y)];
+  }
+  return sum;
+}
+
 float CorrelativeMatcher::score_level(const PrecomputedGrid& pre, int level,
                                       const Candidate& cand) const {
-  const float* prob = match_table().prob;
-  const std::int32_t* c = cells_ + static_cast<std::size_t>(cand.angle) * limits_.max_points * 2;
-  float sum = 0.0F;
-  for (std::size_t j = 0; j < points_; ++j) {
-    sum += prob[pre.at(level, c[2 * j] + cand.ox, c[2 * j + 1] + cand.oy)];
-  }
-  return sum / static_cast<float>(points_);
+  return sum_shifted(pre.level(level), pre.padded_width(), cand.angle, cand.ox, cand.oy, &pre,
+                     level, nullptr) /
+         static_cast<float>(points_);
 }
 
 void CorrelativeMatcher::branch(const PrecomputedGrid& pre, const Candidate& c, int level, int lin,
@@ -351,6 +392,7 @@ SearchResult CorrelativeMatcher::search_bnb(const PrecomputedGrid& pre, const Po
   const int angles = angle_steps(grid, pts, n, window, step);
   discretise(grid, pts, n, prior, angles, step);
   const int lin = static_cast<int>(std::ceil(window.linear / grid.resolution));
+  classify(pre.pad(), pre.padded_width(), pre.padded_height(), lin);
   const int top = pre.depth() - 1;
   const int w = 1 << top;
   std::size_t count = 0;

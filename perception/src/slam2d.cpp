@@ -88,7 +88,13 @@ struct Slam2D::Impl {
   core::Pose2 last_odom{}, last_local{}, last_node_local{};
   core::TimeNs last_stamp = 0, last_node_stamp = 0;
   double last_dt = 0.1;
-  core::Pose2 last_motion{};
+  // Where the odometry last changed: its pose there and the estimate of that scan. An odometry
+  // that repeats its pose while the robot moves (a stalled encoder stream, real logs have them)
+  // and then catches up is measured from here, not from the stale pose: its catch-up holds the
+  // motion the scans already matched. After odometry_stall_max the robot was standing.
+  core::Pose2 anchor_odom{}, anchor_pose{};
+  core::TimeNs anchor_stamp = 0;
+  bool have_anchor = false, anchor_fresh = false;
   std::uint32_t last_node = kNone;
   int nodes_since_opt = 0, loops_since_opt = 0;
 
@@ -128,6 +134,7 @@ const char* check_slam_params(const SlamParams& p) {
       p.loop_points < 8) {
     return "capacities too small";
   }
+  if (!(p.odometry_stall_max >= 0.0)) return "odometry_stall_max must be >= 0";
   if (p.loop_depth < 1 || p.loop_depth > 9) return "loop_depth must be in [1, 9]";
   if (!(p.point_spacing > 0.0)) return "point_spacing must be positive";
   if (p.loop_stride < 1 || p.optimize_every < 1 || p.loop_batch < 1)
@@ -298,19 +305,43 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
   // Odometry motion since the last scan; a jump (or no odometry) falls back on no motion.
   core::Pose2 motion{};
   bool jumped = false;
+  bool caught_up = false;  // odometry moved again after repeating its pose: from the anchor
+  core::Pose2 from_anchor{};
+  m.anchor_fresh = false;
   if (scan.has_odom && finite(scan.odom)) {
     if (m.have_scan) {
-      motion = between(m.last_odom, scan.odom);
-      const double allowed_t = p.max_speed * std::max(dt, 0.05) + 0.05;
-      const double allowed_r = p.max_turn_rate * std::max(dt, 0.05) + 0.05;
+      const bool repeated = scan.odom.x == m.last_odom.x && scan.odom.y == m.last_odom.y &&
+                            scan.odom.yaw == m.last_odom.yaw;
+      caught_up = !repeated && m.have_anchor && m.anchor_odom.x == m.last_odom.x &&
+                  m.anchor_odom.y == m.last_odom.y && m.anchor_odom.yaw == m.last_odom.yaw &&
+                  m.anchor_stamp < m.last_stamp &&
+                  static_cast<double>(scan.stamp - m.anchor_stamp) * kNsToS <= p.odometry_stall_max;
+      const core::Pose2 base = caught_up ? m.anchor_odom : m.last_odom;
+      const double span =
+          caught_up ? static_cast<double>(scan.stamp - m.anchor_stamp) * kNsToS : dt;
+      motion = between(base, scan.odom);
+      const double allowed_t = p.max_speed * std::max(span, 0.05) + 0.05;
+      const double allowed_r = p.max_turn_rate * std::max(span, 0.05) + 0.05;
       if (!finite(motion) || std::hypot(motion.x, motion.y) > allowed_t ||
           std::fabs(motion.yaw) > allowed_r) {
         ++counters_.odom_jumps;
         jumped = true;
+        caught_up = false;
         motion = core::Pose2{};
+      } else if (caught_up) {
+        from_anchor = motion;
       }
+      m.anchor_fresh = !repeated;
+    } else {
+      m.anchor_fresh = true;
     }
     m.last_odom = scan.odom;
+  }
+  core::Pose2 prior = m.have_scan ? compose(m.last_local, motion) : core::Pose2{};
+  if (caught_up) {
+    prior = compose(m.anchor_pose, from_anchor);
+    motion = between(m.last_local, prior);  // this interval's share, for de-skew and gating
+    ++counters_.odom_catch_ups;
   }
   // Points in the robot frame; readings out of range become free space.
   std::size_t nh = 0, nm = 0;
@@ -346,7 +377,6 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
     m.hits[nh++] = {static_cast<float>(px), static_cast<float>(py)};
   }
   if (scan.count > p.max_points) counters_.invalid_readings += scan.count - p.max_points;
-  core::Pose2 prior = m.have_scan ? compose(m.last_local, motion) : core::Pose2{};
   m.have_scan = true;
   m.last_stamp = std::max(m.last_stamp, scan.stamp);
   if (dt > 0.0) m.last_dt = dt;
@@ -419,6 +449,12 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
   }
   m.last_local = pose;
   out.local = pose;
+  if (m.anchor_fresh) {
+    m.anchor_odom = scan.odom;
+    m.anchor_pose = pose;
+    m.anchor_stamp = scan.stamp;
+    m.have_anchor = true;
+  }
   // Motion filter: a node (an insertion) only when the robot has moved or time has passed.
   bool make_node = !m.have_node;
   if (m.have_node) {

@@ -5,6 +5,7 @@
 //   * the real-time matcher on 1081-beam (Hokuyo UTM-30LX, 270 degrees) synthetic scans.
 //   build/host/tests/bench/strider_bench_slam [--carmen FILE.clf --relations FILE]
 // Defaults to ../shared/data/slam/mit-csail.*. The last line is machine-readable.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -112,8 +113,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "strider_bench_slam: %s: %s\n", log_file.c_str(), why.c_str());
     return 2;
   }
-  perception::SlamParams p;
-  p.max_nodes = log.scans.size() + 2;
+  std::size_t max_beams = 8;
+  for (const app::CarmenScan& c : log.scans) max_beams = std::max(max_beams, c.ranges.size());
+  const perception::SlamParams p = app::log_slam_params(log.scans.size(), max_beams);
   auto slam = std::make_unique<perception::Slam2D>();
   if (!slam->init(p)) return 2;
   std::vector<perception::ScanResult> res(log.scans.size());

@@ -327,6 +327,54 @@ LaserScan scan_at(const Pose2& truth, const Pose2& odom, std::vector<float>& r,
   return s;
 }
 
+// Logged robots' odometry stalls: the pose repeats for a few scans while the robot turns on, then
+// jumps to where it is. The catch-up is measured from the scan where it last moved (the scans
+// matched the stalled part already); taken from the stale pose it would count that turn twice.
+double heading_error_after_stalls(double stall_max, std::uint64_t& catch_ups) {
+  auto slam = std::make_unique<Slam2D>();
+  SlamParams p = small_params();
+  p.odometry_stall_max = stall_max;
+  EXPECT_TRUE(slam->init(p));
+  Pose2 truth{-1.0, -2.5, 0.0}, odom{}, sent{};
+  Pose2 first_truth{}, first_est{};
+  double worst = 0.0;
+  std::vector<float> r;
+  for (int k = 0; k < 120; ++k) {
+    const Pose2 step{0.05, 0.0, 0.1};  // 5 Hz scans, 0.5 rad/s
+    if (k > 0) {
+      truth = compose(truth, step);
+      odom = compose(odom, step);
+    }
+    const bool stalled = k % 30 >= 20 && k % 30 < 24;  // four scans in every thirty
+    if (!stalled) sent = odom;
+    const LaserScan s =
+        scan_at(truth, sent, r, static_cast<strider::core::TimeNs>(k) * 200'000'000 + 1);
+    const ScanResult res = slam->add_scan(s);
+    (void)slam->run_background(false);
+    if (k == 0) {
+      first_truth = truth;
+      first_est = res.global;
+      continue;
+    }
+    const Pose2 rel_truth = between(first_truth, truth), rel_est = between(first_est, res.global);
+    worst = std::max(worst, std::fabs(strider::core::wrap_angle(rel_truth.yaw - rel_est.yaw)));
+  }
+  catch_ups = slam->counters().odom_catch_ups;
+  return worst;
+}
+
+TEST(Slam2D, AStalledOdometrysCatchUpIsNotCountedTwice) {
+  std::uint64_t catch_ups = 0;
+  const double anchored = heading_error_after_stalls(2.0, catch_ups);
+  EXPECT_EQ(catch_ups, 4U);
+  EXPECT_LT(anchored, 0.02) << "worst heading error (rad), catch-up from the last fresh pose";
+  const double naive = heading_error_after_stalls(0.0, catch_ups);
+  EXPECT_EQ(catch_ups, 0U);
+  EXPECT_GT(naive, 2.0 * anchored + 0.02) << "from the stale pose the turn is counted twice";
+  std::printf("worst heading error: catch-up anchored %.4f rad, from the stale pose %.4f rad\n",
+              anchored, naive);
+}
+
 TEST(MapLocalizer, FindsAnUnknownStartAndRecoversFromAPoseJump) {
   const RoomMap map;
   auto loc = std::make_unique<MapLocalizer>();

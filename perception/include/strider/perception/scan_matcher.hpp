@@ -67,6 +67,11 @@ class PrecomputedGrid {
   }
   [[nodiscard]] std::uint32_t source() const { return source_; }
   void set_source(std::uint32_t s) { source_ = s; }
+  // The padded levels, for scoring without a bounds check where the caller knows the bounds.
+  [[nodiscard]] const std::uint8_t* level(int d) const { return levels_[d]; }
+  [[nodiscard]] int pad() const { return pad_; }
+  [[nodiscard]] int padded_width() const { return pw_; }
+  [[nodiscard]] int padded_height() const { return ph_; }
 
  private:
   static constexpr int kMaxDepth = 10;
@@ -109,12 +114,25 @@ class CorrelativeMatcher {
   // Fills the discretised, rotated points per angle; returns the point count used.
   std::size_t discretise(const GridView& grid, const Point2f* pts, std::size_t n,
                          const core::Pose2& prior, int angles, double step);
+  // Sorts each angle's points by where offsets of up to lin cells can move them on a
+  // width x height grid whose cell (0, 0) is the points' (-pad, -pad): inside for every offset
+  // (a flat index, no bounds check), off it for every offset (a constant score) or across its
+  // edge (checked).
+  void classify(int pad, int width, int height, int lin);
+  // The sum of prob over angle a's points shifted by (ox, oy) on cells (width as classified).
+  [[nodiscard]] float sum_shifted(const std::uint8_t* cells, int width, int angle, int ox, int oy,
+                                  const PrecomputedGrid* pre, int level,
+                                  const GridView* grid) const;
   float score_level(const PrecomputedGrid& pre, int level, const Candidate& c) const;
   void branch(const PrecomputedGrid& pre, const Candidate& c, int level, int lin, float& best,
               Candidate& best_c) const;
 
   MatcherLimits limits_{};
-  std::int32_t* cells_ = nullptr;  // [angle][point][2]
+  std::int32_t* cells_ = nullptr;   // [angle][point][2]
+  std::int32_t* flat_ = nullptr;    // [angle][point]: padded flat index (classify_for)
+  std::int32_t* inside_ = nullptr;  // [angle]: points inside for every offset
+  std::int32_t* edge_ = nullptr;    // [angle]: points across the edge (in cells_, compacted)
+  std::int32_t* off_ = nullptr;     // [angle]: points off the grid for every offset
   Candidate* candidates_ = nullptr;
   std::size_t points_ = 0;
   int angle_count_ = 0;

@@ -52,6 +52,9 @@ struct SlamParams {
   double still_hold_distance = 0.02, still_hold_angle = 0.0087;
   // Odometry sanity: faster than this between two scans is a jump, counted and ignored.
   double max_speed = 5.0, max_turn_rate = 6.0;
+  // An odometry that repeats its pose for up to this long and then moves again was stalled: its
+  // catch-up is measured from the scan where it last moved (s; longer: the robot stood).
+  double odometry_stall_max = 2.0;
   // Loop closure.
   bool loop_closure = true;
   double loop_distance = 15.0;  // m from a node to a finished submap's anchor to try it
@@ -93,7 +96,8 @@ struct LaserScan {
 struct SlamCounters {
   std::uint64_t scans = 0, matched = 0, rejected_matches = 0, gated_still = 0,
                 recovery_searches = 0, odometry_disagreements = 0;
-  std::uint64_t empty_scans = 0, invalid_readings = 0, time_backwards = 0, odom_jumps = 0;
+  std::uint64_t empty_scans = 0, invalid_readings = 0, time_backwards = 0, odom_jumps = 0,
+                odom_catch_ups = 0;
   std::uint64_t nodes = 0, submaps = 0, recycled_submaps = 0, graph_full = 0;
   std::uint64_t loop_searches = 0, loop_closures = 0, optimisations = 0, precompute_misses = 0;
 };
