@@ -56,6 +56,7 @@ struct GoalStatus {
   std::uint32_t total = 0, settled = 0, current = 0, refused = 0;
   std::uint8_t active = 0;
   double x = 0, y = 0;  // the goal in progress
+  double share = 0.0;   // of the goal in progress: 1 - path still to go / its first plan's length
 };
 
 // The robot's end of the control socket, built at init.

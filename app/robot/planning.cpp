@@ -170,8 +170,20 @@ void PlanningTask::run_navigation(core::TimeNs now) {
   gs.current = static_cast<std::uint32_t>(navigator->current());
   gs.active = navigator->done() ? 0 : 1;
   if (!navigator->done()) {
-    gs.x = navigator->goal(navigator->current()).x;
-    gs.y = navigator->goal(navigator->current()).y;
+    const nav::GoalRecord& g = navigator->goal(navigator->current());
+    gs.x = g.x;
+    gs.y = g.y;
+    // The share of the goal done along its plan, never going back within one goal (a replan
+    // around a new obstacle lengthens the path; the line should not count down).
+    if (share_goal_ != navigator->current()) {
+      share_goal_ = navigator->current();
+      goal_share_ = 0.0;
+    }
+    if (g.planned_length > 0.0 && navigator->dwa().has_path()) {
+      const double left = navigator->dwa().remaining();
+      goal_share_ = std::max(goal_share_, std::clamp(1.0 - left / g.planned_length, 0.0, 1.0));
+    }
+    gs.share = goal_share_;
   }
   goal_out.store(gs);
   out.store(

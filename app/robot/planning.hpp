@@ -96,6 +96,8 @@ struct PlanningTask {
   bool have_pose_ = false;
   bool sweep_open_ = false;
   bool global_changed_ = false;
+  std::size_t share_goal_ = static_cast<std::size_t>(-1);  // the goal goal_share_ is of
+  double goal_share_ = 0.0;
   std::uint32_t semantic_version_ = 0;
   core::TimeNs last_run_ = -1;
 };

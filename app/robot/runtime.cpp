@@ -641,10 +641,12 @@ RunSummary Runtime::run(const RunOptions& options, const RunHooks* hooks) {
     return sim != nullptr ? sim->plant().distance() : p.drive_task->odometry_distance;
   };
   auto progress = [&](core::TimeNs t, core::TimeNs wall) {
-    const double share =
-        p.goals_mode ? static_cast<double>(p.planning_task.goals_settled.load()) /
-                           static_cast<double>(std::max<std::size_t>(1, p.navigator.goal_count()))
-                     : p.nav_task.follower.progress();
+    double share = p.nav_task.follower.progress();
+    if (p.goals_mode) {  // settled goals plus the share of the one in progress
+      const GoalStatus gs = p.planning_task.goal_out.load();
+      share = (static_cast<double>(gs.settled) + (gs.active != 0 ? gs.share : 0.0)) /
+              static_cast<double>(std::max<std::uint32_t>(1, gs.total));
+    }
     write_progress(core::to_seconds(t), options.duration_s, distance(), share,
                    core::to_seconds(wall));
   };

@@ -39,6 +39,12 @@ assert r["detections"] == {"doors": [], "stairs": []}, r["detections"]
 print("report ok:", len(tasks), "tasks,", r["memory"]["total_bytes"], "bytes")
 PY
 
+# The progress line counts the way to the goal in progress, not only the goals reached.
+"$strider" run --config "$src/config/missions/office.yaml" --out "$out/progress" --duration 10.5 \
+  --seed 7 > "$out/progress.log"
+grep -q 'strider: 10.0 / 10.5 s, .* m driven, progress [1-9][0-9]*%' "$out/progress.log" ||
+  { echo "no progress towards the goal after 10 s:"; grep progress "$out/progress.log"; exit 1; }
+
 # --map: the run's own map as the static layer's prior of another run.
 "$strider" run --config "$src/config/missions/office.yaml" --out "$out/prior" --duration 1 \
   --map "$out/run/occupancy.yaml" --quiet > /dev/null
