@@ -106,6 +106,7 @@ bool SimBackend::open_sensors(core::Arena& arena, ErrorText& error) {
     std::optional<hal::sim::SimLaserScanner>& slot = scanners_[id];
     slot.emplace(sc, dev_clock, world_, body_);
     if (!slot->init(arena)) return failed(scanner_names[k]);
+    slot->set_cost(&cost_);
     hal::LaserScanner* device = &*slot;
     if (c.backend == "wire") {
       device =
@@ -132,6 +133,7 @@ bool SimBackend::open_sensors(core::Arena& arena, ErrorText& error) {
     lc.seed = seed_ * 1000 + 10;
     lc.clockwise = c.backend == "wire";  // the wire's packets come in the sensors' own order
     lidar_.emplace(lc, dev_clock, world_, body_);
+    lidar_->set_cost(&cost_);
     if (!lidar_->init(arena)) return failed("spinning lidar");
     hal::SpinningLidar* device = &*lidar_;
     if (c.backend == "wire") {
@@ -162,6 +164,7 @@ bool SimBackend::open_sensors(core::Arena& arena, ErrorText& error) {
     cc.depth_noise_k = rc.sim.depth_noise_k;
     cc.seed = seed_ * 1000 + 20;
     rgbd_.emplace(cc, dev_clock, world_, body_);
+    rgbd_->set_cost(&cost_);
     if (!rgbd_->init(arena)) {
       error.set("init: camera buffers");
       return false;
@@ -231,6 +234,7 @@ bool SimBackend::open_drives(core::Arena& arena, ErrorText& error) {
     error.set("init: simulated drives");
     return false;
   }
+  plant_.set_cost(&cost_);
   // The simulated pose estimator (true pose plus the robot file's odometry errors), offered
   // for `localization.source: simulator` only (comparisons); missions run on the estimator.
   devices_.pose_source = &plant_.pose_source();

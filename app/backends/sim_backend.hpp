@@ -48,6 +48,8 @@ class SimBackend final : public Backend {
   [[nodiscard]] const FaultInjector& faults() const { return faults_; }
   [[nodiscard]] bool at_rest() const;
   [[nodiscard]] std::uint64_t frames_on_bus() const { return can_net_->frames_delivered(); }
+  // Host time of the simulator's own parts (sensor rendering, the plant), sim_cost.hpp.
+  [[nodiscard]] const hal::sim::SimCost& cost() const { return cost_; }
   // A `backend: wire` spinning lidar's first seconds of packets go to this pcap file.
   [[nodiscard]] bool capture_lidar(const std::string& path, double seconds, std::string& why) {
     return wire_.capture_lidar(path, seconds, why);
@@ -75,6 +77,7 @@ class SimBackend final : public Backend {
   std::optional<hal::sim::SimGpioInput> estop_;
   hal::sim::SimGpioOutput motor_enable_;
   WireSim wire_;
+  hal::sim::SimCost cost_;
   FaultInjector faults_;
   EventLog* events_ = nullptr;
   bool was_moving_ = false;

@@ -1,4 +1,5 @@
 // The run report, DIR/report.json (documented in docs/report.md).
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -423,6 +424,63 @@ void write_events(JsonWriter& j, const Parts& p) {
 
 }  // namespace
 
+namespace {
+// The tasks whose driver reads run the simulated sensors' rendering (task_table.hpp).
+struct RenderReader {
+  const char* task;
+  hal::sim::SimCost::Part part;
+};
+constexpr RenderReader kRenderReaders[] = {{"scan_ingest", hal::sim::SimCost::kScanners},
+                                           {"lidar_ingest", hal::sim::SimCost::kSpinningLidar},
+                                           {"rgbd", hal::sim::SimCost::kRgbd}};
+}  // namespace
+
+double Runtime::task_rendering_ns(std::size_t task) const {
+  const Parts& p = *parts_;
+  const SimBackend* sim = p.backend->sim();
+  if (sim == nullptr) return 0.0;
+  for (const RenderReader& r : kRenderReaders) {
+    if (std::strcmp(p.scheduler.task(task).name, r.task) == 0)
+      return static_cast<double>(sim->cost().ns[r.part].load(std::memory_order_relaxed));
+  }
+  return 0.0;
+}
+
+Runtime::Cost Runtime::cost(double sim_time_s) const {
+  const Parts& p = *parts_;
+  Cost c;
+  if (!(sim_time_s > 0.0)) return c;
+  const double to_ms_per_s = 1e-6 / sim_time_s;  // ns -> ms per simulated second
+  const Scheduler& s = p.scheduler;
+  for (std::size_t t = 0; t < s.task_count(); ++t) {
+    const TaskStats ts = s.task_stats(t);
+    c.tasks_ms_per_s += static_cast<double>(ts.total) * to_ms_per_s;
+    c.overruns += ts.overruns;
+    const double own =
+        std::max(0.0, static_cast<double>(ts.total) - task_rendering_ns(t)) * to_ms_per_s;
+    if (own > c.worst_task_ms_per_s) {
+      c.worst_task_ms_per_s = own;
+      c.worst_task = s.task(t).name;
+    }
+  }
+  for (std::size_t g = 0; g < s.group_count(); ++g) c.overruns += s.group_stats(g).cycle_overruns;
+  c.robot_ms_per_s = c.tasks_ms_per_s;
+  if (const SimBackend* sim = p.backend->sim(); sim != nullptr) {
+    const hal::sim::SimCost& sc = sim->cost();
+    auto part = [&](hal::sim::SimCost::Part k) {
+      return static_cast<double>(sc.ns[k].load(std::memory_order_relaxed)) * to_ms_per_s;
+    };
+    c.scanners_ms_per_s = part(hal::sim::SimCost::kScanners);
+    c.spinning_lidar_ms_per_s = part(hal::sim::SimCost::kSpinningLidar);
+    c.rgbd_ms_per_s = part(hal::sim::SimCost::kRgbd);
+    c.plant_ms_per_s = part(hal::sim::SimCost::kPlant);
+    const double rendering = c.scanners_ms_per_s + c.spinning_lidar_ms_per_s + c.rgbd_ms_per_s;
+    c.robot_ms_per_s = std::max(0.0, c.tasks_ms_per_s - rendering);
+    c.simulator_ms_per_s = rendering + c.plant_ms_per_s;
+  }
+  return c;
+}
+
 bool Runtime::write_report(const std::string& path, const RunOptions& options,
                            const RunSummary& summary, ErrorText& error) const {
   const Parts& p = *parts_;
@@ -519,12 +577,31 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
     j.end_object();
   }
   j.end_array();
+  const Cost run_cost = cost(summary.sim_time_s);
+  j.begin_object("cost");
+  j.field("robot_ms_per_s", run_cost.robot_ms_per_s);
+  j.field("tasks_ms_per_s", run_cost.tasks_ms_per_s);
+  j.field("simulator_ms_per_s", run_cost.simulator_ms_per_s);
+  j.begin_object("simulator");
+  j.field("scanners_ms_per_s", run_cost.scanners_ms_per_s);
+  j.field("spinning_lidar_ms_per_s", run_cost.spinning_lidar_ms_per_s);
+  j.field("rgbd_ms_per_s", run_cost.rgbd_ms_per_s);
+  j.field("plant_ms_per_s", run_cost.plant_ms_per_s);
+  j.end_object();
+  j.field("overruns", run_cost.overruns);
+  j.field("worst_task", run_cost.worst_task);
+  j.field("worst_task_ms_per_s", run_cost.worst_task_ms_per_s);
+  j.end_object();
+  const double per_s = summary.sim_time_s > 0.0 ? 1.0 / summary.sim_time_s : 0.0;
   j.begin_array("tasks");
   for (std::size_t t = 0; t < s.task_count(); ++t) {
     const TaskSpec& spec = s.task(t);
     const TaskStats ts = s.task_stats(t);
     j.begin_object();
     j.field("name", spec.name);
+    j.field("ms_per_s", core::to_seconds(ts.total) * 1000.0 * per_s);
+    j.field("robot_ms_per_s",
+            std::max(0.0, static_cast<double>(ts.total) - task_rendering_ns(t)) * 1e-6 * per_s);
     j.field("group", s.group(spec.group).name);
     j.field("rate_hz", 1e9 / static_cast<double>(spec.period));
     j.field("budget_us", core::to_us(spec.budget));

@@ -61,3 +61,9 @@ add_executable(strider_bench_slam bench_slam.cpp)
 target_link_libraries(strider_bench_slam PRIVATE strider::tools)
 target_include_directories(strider_bench_slam PRIVATE ${CMAKE_SOURCE_DIR}/app/tools)
 target_compile_definitions(strider_bench_slam PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The default mission end to end (issue 23): real-time factor, the robot's CPU per simulated
+# second apart from the simulator's, overruns and the costliest task.
+add_executable(strider_bench_mission bench_mission.cpp)
+target_link_libraries(strider_bench_mission PRIVATE strider::tools)
+target_compile_definitions(strider_bench_mission PRIVATE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -86,6 +86,29 @@ TEST(Run, DefaultMissionReport) {
     EXPECT_TRUE(t["overruns"].IsScalar());
     EXPECT_TRUE(t["slips"].IsScalar());
   }
+  // The cost per simulated second: the simulator's rendering (inside the sensor tasks' reads)
+  // and the plant apart from the robot's own work, which is the tasks' less that rendering.
+  const YAML::Node cost = rep["scheduler"]["cost"];
+  const YAML::Node sim = cost["simulator"];
+  for (const char* k :
+       {"scanners_ms_per_s", "spinning_lidar_ms_per_s", "rgbd_ms_per_s", "plant_ms_per_s"}) {
+    EXPECT_GT(sim[k].as<double>(), 0.0) << k;
+  }
+  const double rendering = sim["scanners_ms_per_s"].as<double>() +
+                           sim["spinning_lidar_ms_per_s"].as<double>() +
+                           sim["rgbd_ms_per_s"].as<double>();
+  // (the report prints six significant digits)
+  EXPECT_NEAR(cost["robot_ms_per_s"].as<double>(), cost["tasks_ms_per_s"].as<double>() - rendering,
+              1e-3);
+  EXPECT_NEAR(cost["simulator_ms_per_s"].as<double>(),
+              rendering + sim["plant_ms_per_s"].as<double>(), 1e-3);
+  double own = 0.0;
+  for (const auto& t : tasks) {
+    EXPECT_LE(t["robot_ms_per_s"].as<double>(), t["ms_per_s"].as<double>() + 1e-9);
+    own += t["robot_ms_per_s"].as<double>();
+  }
+  EXPECT_NEAR(own, cost["robot_ms_per_s"].as<double>(), 1e-3 * own + 1e-3);
+  EXPECT_FALSE(cost["worst_task"].as<std::string>().empty());
   // 2 s at 200 Hz.
   EXPECT_EQ(tasks[0]["name"].as<std::string>(), "imu");
   EXPECT_EQ(tasks[0]["runs"].as<std::uint64_t>(), 400U);

@@ -63,6 +63,7 @@ void SimPlant::jump_estimate(double dx, double dy, double dyaw) {
 }
 
 void SimPlant::step(core::TimeNs now) {
+  const SimCost::Scope cost(cost_, SimCost::kPlant);
   if (hook_ != nullptr) hook_(hook_ctx_, now);
   if (last_ < 0) {
     // Power-on: every drive boots and announces itself.

@@ -199,6 +199,7 @@ core::Status SimLaserScanner::read_scan(LaserScan& scan) {
       if (intens != nullptr) intens[i] = 0.0F;
     }
   } else {
+    const SimCost::Scope cost(cost_, SimCost::kScanners);
     simulate_sweep(body_.state(), clock_.now(), k * in.scan_period, scan.ranges.data(), intens,
                    true);
   }
@@ -263,6 +264,7 @@ core::Status SimSpinningLidar::read(LidarBatch& batch) {
     next_firing_ = due;
     return core::Status::no_data();
   }
+  const SimCost::Scope cost(cost_, SimCost::kSpinningLidar);
   const std::size_t capacity =
       std::min<std::size_t>(batch.points.size(), info_.max_points_per_batch);
   const core::Pose3 ws = body_.pose().to_pose3().compose(cfg_.mount);
@@ -457,7 +459,10 @@ core::Status SimRgbdCamera::read_frame(RgbdFrame& frame) {
   if (complete <= next_index_) return core::Status::no_data();
   next_index_ = complete;
   if (faults_.dropout()) return core::Status::no_data();
-  render(body_.pose(), frame);
+  {
+    const SimCost::Scope cost(cost_, SimCost::kRgbd);
+    render(body_.pose(), frame);
+  }
   frame.color_stamp = frame.depth_stamp = (complete - 1) * period_;
   frame.sequence = sequence_++;
   return core::Status::ok();

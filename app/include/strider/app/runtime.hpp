@@ -79,6 +79,22 @@ class Runtime {
 
   [[nodiscard]] const Scheduler& scheduler() const;
   Scheduler& scheduler();
+  // Host CPU per simulated second (ms/s): the robot's tasks less the simulator's rendering
+  // inside their driver reads, and the simulator apart (its sensor models and the plant). On
+  // real devices the simulator's parts are 0.
+  struct Cost {
+    double tasks_ms_per_s = 0.0;      // every task's time, rendering inside included
+    double robot_ms_per_s = 0.0;      // tasks_ms_per_s less the rendering
+    double simulator_ms_per_s = 0.0;  // rendering and the plant
+    double scanners_ms_per_s = 0.0, spinning_lidar_ms_per_s = 0.0, rgbd_ms_per_s = 0.0,
+           plant_ms_per_s = 0.0;
+    std::uint64_t overruns = 0;   // task overruns and group cycle overruns
+    const char* worst_task = "";  // the task with the most time per simulated second
+    double worst_task_ms_per_s = 0.0;
+  };
+  [[nodiscard]] Cost cost(double sim_time_s) const;
+  // Host ns the simulator rendered inside this task's driver reads (0 on real devices).
+  [[nodiscard]] double task_rendering_ns(std::size_t task) const;
   [[nodiscard]] std::vector<MemoryRow> memory_rows() const;
   [[nodiscard]] std::size_t total_bytes() const;
   // Chunks the streaming architecture completed (the rolling grid moved and was refitted).

@@ -20,6 +20,7 @@
 #include "strider/hal/sim/sim_can.hpp"
 #include "strider/hal/sim/sim_cia402.hpp"
 #include "strider/hal/sim/sim_clock.hpp"
+#include "strider/hal/sim/sim_cost.hpp"
 #include "strider/hal/sim/sim_odrive.hpp"
 #include "strider/hal/sim/sim_world.hpp"
 
@@ -86,6 +87,7 @@ class SimPlant final : public SimClock::Stepper {
                           SimCanNetwork& network, std::size_t rx_queue, const GpioOutput& enable);
   // One physics step at `now` (a fixed period after the previous one).
   void step(core::TimeNs now) override;
+  void set_cost(SimCost* meter) { cost_ = meter; }  // the step's host time, when given
   // Called at the start of every step (the mission's fault schedule hooks in here).
   void set_step_hook(void (*fn)(void*, core::TimeNs), void* ctx) {
     hook_ = fn;
@@ -111,6 +113,7 @@ class SimPlant final : public SimClock::Stepper {
   [[nodiscard]] const core::FixedVector<TrajectoryPoint>& truth_samples() const { return truth_; }
 
  private:
+  SimCost* cost_ = nullptr;
   PlantConfig cfg_{};
   const SimWorld* world_ = nullptr;
   SimBody* body_ = nullptr;

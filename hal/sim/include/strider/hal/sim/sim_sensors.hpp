@@ -17,6 +17,7 @@
 #include "strider/hal/laser_scanner.hpp"
 #include "strider/hal/rgbd_camera.hpp"
 #include "strider/hal/sim/sim_body.hpp"
+#include "strider/hal/sim/sim_cost.hpp"
 #include "strider/hal/sim/sim_render.hpp"
 #include "strider/hal/sim/sim_world.hpp"
 #include "strider/hal/spinning_lidar.hpp"
@@ -63,6 +64,7 @@ class SimLaserScanner final : public LaserScanner {
   [[nodiscard]] std::uint64_t skipped_scans() const { return skipped_; }
   [[nodiscard]] bool vertical_fan() const { return fan_; }
   SensorFaults& faults() { return faults_; }
+  void set_cost(SimCost* meter) { cost_ = meter; }  // the render time, when given
   // Casts one scan at the body pose into `ranges` (noise-free when `noise` is false).
   void simulate(const core::Pose2& body, float* ranges, float* intensities, bool noise);
   // Casts the scan whose step 0 is at first_beam as the mirror sweeps it: beam i from the body
@@ -88,6 +90,7 @@ class SimLaserScanner final : public LaserScanner {
   double ex_ = 0, ey_ = 0;  // the fan's horizontal direction, body frame
   bool fan_ = false;
   double cos_grazing_ = 0.0;
+  SimCost* cost_ = nullptr;
   SensorFaults faults_;
   std::int64_t next_index_ = 0;  // scan k starts at k * scan_period
   std::uint64_t skipped_ = 0;
@@ -119,6 +122,7 @@ class SimSpinningLidar final : public SpinningLidar {
   [[nodiscard]] const SpinningLidarInfo& info() const override { return info_; }
   [[nodiscard]] core::Status read(LidarBatch& batch) override;
   SensorFaults& faults() { return faults_; }
+  void set_cost(SimCost* meter) { cost_ = meter; }  // the render time, when given
 
  private:
   SimSpinningLidarConfig cfg_;
@@ -136,6 +140,7 @@ class SimSpinningLidar final : public SpinningLidar {
   core::FixedVector<Hit> hits_;
   bool level_ = true;  // the spin axis is vertical: one column per firing
   double cos_grazing_ = 0.0;
+  SimCost* cost_ = nullptr;
   SensorFaults faults_;
   std::int64_t next_firing_ = 0;
   std::uint32_t firings_per_rev_ = 0;
@@ -161,6 +166,7 @@ class SimRgbdCamera final : public RgbdCamera {
   [[nodiscard]] const CameraIntrinsics& intrinsics() const override { return cfg_.intrinsics; }
   [[nodiscard]] core::Status read_frame(RgbdFrame& frame) override;
   SensorFaults& faults() { return faults_; }
+  void set_cost(SimCost* meter) { cost_ = meter; }  // the render time, when given
   // Renders one frame at the body pose (the work read_frame does when a frame is due).
   void render(const core::Pose2& body, RgbdFrame& frame);
 
@@ -176,6 +182,7 @@ class SimRgbdCamera final : public RgbdCamera {
   core::FixedVector<float> noise_;           // standard normal samples
   core::FixedVector<std::uint32_t> colour_;  // packed BGR per face id (+1 "nothing") and light
   core::FixedVector<std::uint16_t> light_;   // per column of the current row: light level
+  SimCost* cost_ = nullptr;
   SensorFaults faults_;
   core::TimeNs period_;
   std::int64_t next_index_;  // frame k is exposed at k * period_
