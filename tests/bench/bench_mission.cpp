@@ -52,14 +52,16 @@ int main(int argc, char** argv) {
   for (std::size_t t = 0; t < s.task_count(); ++t) {
     const app::TaskStats ts = s.task_stats(t);
     const double ms = static_cast<double>(ts.total) * 1e-6 * per_s;
-    const double own = (static_cast<double>(ts.total) - runtime.task_rendering_ns(t)) * 1e-6 * per_s;
+    const double own =
+        (static_cast<double>(ts.total) - runtime.task_rendering_ns(t)) * 1e-6 * per_s;
     std::printf("%-16s %10.2f %10.2f %10.1f %10.1f %9llu\n", s.task(t).name, ms, own, ts.avg_us(),
                 core::to_us(ts.max), static_cast<unsigned long long>(ts.overruns));
   }
   std::printf("simulator: scanners %.1f, spinning lidar %.1f, rgbd %.1f, plant %.1f ms/s\n",
               c.scanners_ms_per_s, c.spinning_lidar_ms_per_s, c.rgbd_ms_per_s, c.plant_ms_per_s);
-  std::printf("mission rtf=%.2f robot_ms_per_s=%.1f sim_ms_per_s=%.1f overruns=%llu worst_task=%s:%.1f\n",
-              summary.realtime_factor, c.robot_ms_per_s, c.simulator_ms_per_s,
-              static_cast<unsigned long long>(c.overruns), c.worst_task, c.worst_task_ms_per_s);
+  std::printf(
+      "mission rtf=%.2f robot_ms_per_s=%.1f sim_ms_per_s=%.1f overruns=%llu worst_task=%s:%.1f\n",
+      summary.realtime_factor, c.robot_ms_per_s, c.simulator_ms_per_s,
+      static_cast<unsigned long long>(c.overruns), c.worst_task, c.worst_task_ms_per_s);
   return 0;
 }

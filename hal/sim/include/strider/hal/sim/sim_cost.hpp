@@ -23,7 +23,8 @@ struct SimCost {
       if (meter_ == nullptr) return;
       const auto dt = std::chrono::steady_clock::now() - t0_;
       meter_->ns[part_].fetch_add(
-          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(dt).count()),
+          static_cast<std::uint64_t>(
+              std::chrono::duration_cast<std::chrono::nanoseconds>(dt).count()),
           std::memory_order_relaxed);
     }
     Scope(const Scope&) = delete;
