@@ -97,17 +97,19 @@ TEST(Run, DefaultMissionReport) {
   const double rendering = sim["scanners_ms_per_s"].as<double>() +
                            sim["spinning_lidar_ms_per_s"].as<double>() +
                            sim["rgbd_ms_per_s"].as<double>();
-  // (the report prints six significant digits)
+  // (the report prints six significant digits; emulated builds reach 1000 ms/s and more)
+  const auto digits = [](double v) { return 1e-5 * std::fabs(v) + 1e-3; };
   EXPECT_NEAR(cost["robot_ms_per_s"].as<double>(), cost["tasks_ms_per_s"].as<double>() - rendering,
-              1e-3);
+              digits(cost["tasks_ms_per_s"].as<double>()));
   EXPECT_NEAR(cost["simulator_ms_per_s"].as<double>(),
-              rendering + sim["plant_ms_per_s"].as<double>(), 1e-3);
+              rendering + sim["plant_ms_per_s"].as<double>(),
+              digits(cost["simulator_ms_per_s"].as<double>()));
   double own = 0.0;
   for (const auto& t : tasks) {
     EXPECT_LE(t["robot_ms_per_s"].as<double>(), t["ms_per_s"].as<double>() + 1e-9);
     own += t["robot_ms_per_s"].as<double>();
   }
-  EXPECT_NEAR(own, cost["robot_ms_per_s"].as<double>(), 1e-3 * own + 1e-3);
+  EXPECT_NEAR(own, cost["robot_ms_per_s"].as<double>(), 1e-3 * own + 1e-2);
   EXPECT_FALSE(cost["worst_task"].as<std::string>().empty());
   // 2 s at 200 Hz.
   EXPECT_EQ(tasks[0]["name"].as<std::string>(), "imu");
