@@ -94,7 +94,7 @@ struct Slam2D::Impl {
   // motion the scans already matched. After odometry_stall_max the robot was standing.
   core::Pose2 anchor_odom{}, anchor_pose{};
   core::TimeNs anchor_stamp = 0;
-  bool have_anchor = false, anchor_fresh = false;
+  bool have_anchor = false;
   std::uint32_t last_node = kNone;
   int nodes_since_opt = 0, loops_since_opt = 0;
 
@@ -123,6 +123,13 @@ struct Slam2D::Impl {
   void evict_oldest(SlamCounters& c);
   PrecomputedGrid* precomputed(const FinishedSubmap& s, SlamCounters& c);
 };
+
+namespace {
+// Bitwise the same pose: an odometry stream that repeats itself (not one that barely moved).
+bool same_pose(const core::Pose2& a, const core::Pose2& b) {
+  return a.x == b.x && a.y == b.y && a.yaw == b.yaw;
+}
+}  // namespace
 
 const char* check_slam_params(const SlamParams& p) {
   if (!(p.resolution >= 0.01 && p.resolution <= 1.0)) return "resolution must be in [0.01, 1] m";
@@ -306,20 +313,15 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
   core::Pose2 motion{};
   bool jumped = false;
   bool caught_up = false;  // odometry moved again after repeating its pose: from the anchor
-  core::Pose2 from_anchor{};
-  m.anchor_fresh = false;
+  bool fresh = false;      // the odometry moved (or is the first): this scan becomes the anchor
   if (scan.has_odom && finite(scan.odom)) {
+    fresh = !m.have_scan || !same_pose(scan.odom, m.last_odom);
     if (m.have_scan) {
-      const bool repeated = scan.odom.x == m.last_odom.x && scan.odom.y == m.last_odom.y &&
-                            scan.odom.yaw == m.last_odom.yaw;
-      caught_up = !repeated && m.have_anchor && m.anchor_odom.x == m.last_odom.x &&
-                  m.anchor_odom.y == m.last_odom.y && m.anchor_odom.yaw == m.last_odom.yaw &&
-                  m.anchor_stamp < m.last_stamp &&
-                  static_cast<double>(scan.stamp - m.anchor_stamp) * kNsToS <= p.odometry_stall_max;
-      const core::Pose2 base = caught_up ? m.anchor_odom : m.last_odom;
-      const double span =
-          caught_up ? static_cast<double>(scan.stamp - m.anchor_stamp) * kNsToS : dt;
-      motion = between(base, scan.odom);
+      const double since_anchor = static_cast<double>(scan.stamp - m.anchor_stamp) * kNsToS;
+      caught_up = fresh && m.have_anchor && same_pose(m.anchor_odom, m.last_odom) &&
+                  m.anchor_stamp < m.last_stamp && since_anchor <= p.odometry_stall_max;
+      const double span = caught_up ? since_anchor : dt;
+      motion = between(caught_up ? m.anchor_odom : m.last_odom, scan.odom);
       const double allowed_t = p.max_speed * std::max(span, 0.05) + 0.05;
       const double allowed_r = p.max_turn_rate * std::max(span, 0.05) + 0.05;
       if (!finite(motion) || std::hypot(motion.x, motion.y) > allowed_t ||
@@ -328,19 +330,14 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
         jumped = true;
         caught_up = false;
         motion = core::Pose2{};
-      } else if (caught_up) {
-        from_anchor = motion;
       }
-      m.anchor_fresh = !repeated;
-    } else {
-      m.anchor_fresh = true;
     }
     m.last_odom = scan.odom;
   }
   core::Pose2 prior = m.have_scan ? compose(m.last_local, motion) : core::Pose2{};
   if (caught_up) {
-    prior = compose(m.anchor_pose, from_anchor);
-    motion = between(m.last_local, prior);  // this interval's share, for de-skew and gating
+    prior = compose(m.anchor_pose, motion);  // motion is from the anchor here
+    motion = between(m.last_local, prior);   // this interval's share, for de-skew and gating
     ++counters_.odom_catch_ups;
   }
   // Points in the robot frame; readings out of range become free space.
@@ -449,7 +446,7 @@ ScanResult Slam2D::add_scan(const LaserScan& scan) {
   }
   m.last_local = pose;
   out.local = pose;
-  if (m.anchor_fresh) {
+  if (fresh) {
     m.anchor_odom = scan.odom;
     m.anchor_pose = pose;
     m.anchor_stamp = scan.stamp;
