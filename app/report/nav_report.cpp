@@ -191,6 +191,12 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
     j.field("mapped_cells", s.mapped_cells);
   }
   j.end_object();
+  // The local costmap's obstacle layer: rays traced, and rays to an end cell already traced
+  // from the same origin in the same sweep (merged, not traced again).
+  j.begin_object("local_costmap");
+  j.field("rays", p.local_costmap.sweep_rays_traced());
+  j.field("rays_merged", p.local_costmap.sweep_rays_merged());
+  j.end_object();
   j.end_object();
 }
 

@@ -58,11 +58,17 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
   std::size_t n = 0;
   while (n < config.max_samples_per_cycle && feed->ring.try_pop(s)) {
     ++n;
-    if (s.sweep_start != 0) {
-      if (sweep_open_) mapper->end_sweep();
+    // A sweep the last cycle closed half-way (its producer was still pushing) goes on as a
+    // sweep of its own: a cell's evidence counts in the sweep that is open.
+    if (s.sweep_start != 0 || !sweep_open_) {
+      if (sweep_open_) {
+        mapper->end_sweep();
+        local->end_sweep();
+      }
       mapper->begin_sweep(s.ox, s.oy, s.oz);
+      local->begin_sweep();
       sweep_open_ = true;
-      ++sweeps;
+      if (s.sweep_start != 0) ++sweeps;
     }
     mapper->add({s.x, s.y, s.z, NAN});
     // Local obstacle layer: hits in the height band mark, everything low or far clears.
@@ -70,20 +76,21 @@ void PlanningTask::run_mapping(core::TimeNs /*now*/) {
     const float dx = s.x - s.ox, dy = s.y - s.oy;
     const float d2 = dx * dx + dy * dy;
     const int sx = local->cell_x(s.ox), sy = local->cell_y(s.oy);
+    using RayEnd = nav::Costmap::RayEnd;
     if (s.z >= config.obstacle_min_height && d2 <= range2) {
-      const int ex = local->cell_x(s.x), ey = local->cell_y(s.y);
-      local->clear_ray(sx, sy, ex, ey, false);
-      local->mark(ex, ey);
+      local->sweep_ray(sx, sy, local->cell_x(s.x), local->cell_y(s.y), RayEnd::kMark);
       continue;
     }
     const float d = std::sqrt(d2);
     const float k = d > trace ? trace / d : 1.0F;
-    local->clear_ray(sx, sy, local->cell_x(s.ox + dx * k), local->cell_y(s.oy + dy * k),
-                     s.z < config.obstacle_min_height && k >= 1.0F);
+    local->sweep_ray(
+        sx, sy, local->cell_x(s.ox + dx * k), local->cell_y(s.oy + dy * k),
+        s.z < config.obstacle_min_height && k >= 1.0F ? RayEnd::kClear : RayEnd::kKeep);
   }
   samples += n;
   if (sweep_open_) {
     mapper->end_sweep();
+    local->end_sweep();
     sweep_open_ = false;
   }
   const perception::OccupancyMapper::Box b = mapper->compute();

@@ -123,10 +123,93 @@ bool DwaPlanner::footprint_collides(const core::Pose2& pose, const Costmap& map)
   return false;
 }
 
-bool DwaPlanner::pose_free(double x, double y, double yaw, float d, const Costmap& map) const {
-  if (d >= r_circ_ + map.resolution()) return true;
+void DwaPlanner::make_cover(double res) {
+  // footprint_collides counts lethal cell centres within the rectangle grown by half a cell's
+  // diagonal.
+  const double grow = 0.7072 * res;
+  const double hl = p_.half_length + grow, hw = p_.half_width + grow;
+  // Enough discs that their radius passes the half width by at most a quarter cell.
+  const double span = std::sqrt(0.5 * res * hw + 0.0625 * res * res);
+  cover_k_ = std::clamp(static_cast<int>(std::ceil(hl / span)), 1, 8);
+  cover_step_ = 2.0 * hl / cover_k_;
+  cover_first_ = -hl + 0.5 * cover_step_;
+  cover_rho_ = static_cast<float>(std::hypot(0.5 * cover_step_, hw));
+  reach_ = std::hypot(hl, hw);
+  cover_margin_ = 2.0 * res;
+  cover_res_ = res;
+}
+
+float DwaPlanner::clearance(double x, double y, double yaw, const Costmap& map) const {
+  if (cover_res_ != map.resolution()) return -1.0F;  // no cover yet for this map
+  // Cells outside the window are not in the distance field: near its edge, no bound.
+  if (!map.contains(map.cell_x(x - reach_), map.cell_y(y - reach_)) ||
+      !map.contains(map.cell_x(x + reach_), map.cell_y(y + reach_))) {
+    return -1.0F;
+  }
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  double least = 1e9;
+  for (int i = 0; i < cover_k_; ++i) {
+    const double a = cover_first_ + cover_step_ * i;
+    const double px = x + c * a, py = y + s * a;
+    const int gx = map.cell_x(px), gy = map.cell_y(py);
+    // The field holds distances between cell centres; the distance is 1-Lipschitz, so the
+    // disc centre's own distance is at least its cell's less the way to that cell's centre.
+    const double off = std::hypot(px - map.world_x(gx), py - map.world_y(gy));
+    least = std::min(least, static_cast<double>(map.distance(gx, gy)) - off);
+  }
+  return static_cast<float>(least - cover_rho_);
+}
+
+float DwaPlanner::footprint_clearance(const core::Pose2& pose, const Costmap& map) const {
+  const double res = map.resolution();
+  const double grow = 0.7072 * res;
+  const double hl = p_.half_length + grow, hw = p_.half_width + grow;
+  const double margin = cover_margin_;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const double ex = std::fabs(c) * hl + std::fabs(s) * hw + margin;
+  const double ey = std::fabs(s) * hl + std::fabs(c) * hw + margin;
+  const int x0 = map.cell_x(pose.x - ex), x1 = map.cell_x(pose.x + ex);
+  const int y0 = map.cell_y(pose.y - ey), y1 = map.cell_y(pose.y + ey);
+  if (!map.contains(x0, y0) || !map.contains(x1, y1)) {
+    return footprint_collides(pose, map) ? -1.0F : 0.0F;  // the window's edge: no clearance
+  }
+  const int nx = map.nx();
+  const std::uint8_t* cost = map.costs();
+  double least2 = margin * margin;
+  for (int gy = y0; gy <= y1; ++gy) {
+    // Storage column and row of the row's first cell, stepped with the rolling wrap.
+    const std::size_t first = map.index(x0, gy);
+    const std::size_t row = first - first % static_cast<std::size_t>(nx);
+    int col = static_cast<int>(first % static_cast<std::size_t>(nx));
+    const double dy = map.world_y(gy) - pose.y;
+    for (int gx = x0; gx <= x1; ++gx, col = col + 1 == nx ? 0 : col + 1) {
+      if (cost[row + static_cast<std::size_t>(col)] != kCostLethal) continue;
+      const double dx = map.world_x(gx) - pose.x;
+      const double qx = std::max(0.0, std::fabs(c * dx + s * dy) - hl);
+      const double qy = std::max(0.0, std::fabs(-s * dx + c * dy) - hw);
+      const double d2 = qx * qx + qy * qy;
+      if (d2 <= 0.0) return -1.0F;  // a lethal centre inside: collision
+      least2 = std::min(least2, d2);
+    }
+  }
+  return static_cast<float>(std::sqrt(least2));
+}
+
+bool DwaPlanner::pose_free(double x, double y, double yaw, float d, const Costmap& map,
+                           float& c) const {
+  if (d >= r_circ_ + map.resolution()) {
+    // The grown footprint's circumscribed disc, less the lookup's half-cell diagonal.
+    c = cover_res_ == map.resolution()
+            ? std::max(-1.0F, static_cast<float>(d - reach_ - 0.7072 * map.resolution()))
+            : -1.0F;
+    return true;
+  }
+  c = -1.0F;
   if (d < r_in_) return false;
-  return !footprint_collides({x, y, yaw}, map);
+  c = clearance(x, y, yaw, map);
+  if (c >= 0.0F) return true;
+  c = footprint_clearance({x, y, yaw}, map);
+  return c > 0.0F;
 }
 
 core::Pose2 DwaPlanner::Arc::at(double t) const {
@@ -139,30 +222,37 @@ core::Pose2 DwaPlanner::Arc::at(double t) const {
           yaw};
 }
 
-// The robot's circumscribed disc anywhere between two poses of one arc is free when the free
-// discs around them (distance minus the circumscribed radius) cover the arc length between
-// them; otherwise the middle is checked and both halves again, down to `depth` splits.
-bool DwaPlanner::gap_free(const Arc& arc, double t0, float d0, double t1, float d1,
-                          const Costmap& map, int depth, std::uint32_t& lookups) const {
-  const double length = std::fabs(arc.v) * (t1 - t0);
-  if (length <= (d0 - r_circ_) + (d1 - r_circ_)) return true;
-  const double tm = 0.5 * (t0 + t1);
-  const core::Pose2 m = arc.at(tm);
-  const float dm = map.distance_at(m.x, m.y);
+// The robot anywhere between two poses of one arc is free when the free discs around them
+// (the centre distance minus the circumscribed radius) cover the arc length between them, or
+// when their footprint clearances cover the farthest any footprint point moves between them;
+// otherwise the middle is checked and both halves again, down to `depth` splits.
+bool DwaPlanner::gap_free(const Arc& arc, const Probe& a, const Probe& b, const Costmap& map,
+                          int depth, std::uint32_t& lookups) const {
+  const double dt = b.t - a.t;
+  const double length = std::fabs(arc.v) * dt;
+  if (length <= (a.d - r_circ_) + (b.d - r_circ_)) return true;
+  if (a.c >= 0.0F && b.c >= 0.0F &&
+      (std::fabs(arc.v) + std::fabs(arc.w) * reach_) * dt <= static_cast<double>(a.c + b.c)) {
+    return true;
+  }
+  Probe m{0.5 * (a.t + b.t), 0.0F, 0.0F};
+  const core::Pose2 pm = arc.at(m.t);
+  m.d = map.distance_at(pm.x, pm.y);
   ++lookups;
-  if (!pose_free(m.x, m.y, m.yaw, dm, map)) return false;
+  if (!pose_free(pm.x, pm.y, pm.yaw, m.d, map, m.c)) return false;
   if (depth == 0) return true;  // poses 1/2^depth of a step apart all checked
-  return gap_free(arc, t0, d0, tm, dm, map, depth - 1, lookups) &&
-         gap_free(arc, tm, dm, t1, d1, map, depth - 1, lookups);
+  return gap_free(arc, a, m, map, depth - 1, lookups) &&
+         gap_free(arc, m, b, map, depth - 1, lookups);
 }
 
 bool DwaPlanner::segment_free(const core::Pose2& pose, double distance, const Costmap& map) const {
   const Arc arc{pose.x, pose.y, pose.yaw, distance, 0.0};
-  const float d0 = map.distance_at(pose.x, pose.y);
+  Probe a{0.0, map.distance_at(pose.x, pose.y), -1.0F};
+  a.c = a.d >= r_in_ ? clearance(pose.x, pose.y, pose.yaw, map) : -1.0F;
   const core::Pose2 e = arc.at(1.0);
-  const float d1 = map.distance_at(e.x, e.y);
+  Probe b{1.0, map.distance_at(e.x, e.y), -1.0F};
   std::uint32_t lookups = 0;
-  return pose_free(e.x, e.y, e.yaw, d1, map) && gap_free(arc, 0.0, d0, 1.0, d1, map, 8, lookups);
+  return pose_free(e.x, e.y, e.yaw, b.d, map, b.c) && gap_free(arc, a, b, map, 8, lookups);
 }
 
 void DwaPlanner::build_field(const core::Pose2& pose, const Costmap& map) {
@@ -279,6 +369,8 @@ DwaResult DwaPlanner::compute(const core::Pose2& pose, const VelocityCommand& v,
   }
   const float d0 = map.distance_at(pose.x, pose.y);
   step_for(d0, r.step, r.angle_step);
+  if (cover_res_ != map.resolution()) make_cover(map.resolution());
+  const Probe start{0.0, d0, d0 >= r_in_ ? clearance(pose.x, pose.y, pose.yaw, map) : -1.0F};
   const double dt = p_.period;
 
   if (rotating_) {
@@ -337,25 +429,24 @@ DwaResult DwaPlanner::compute(const core::Pose2& pose, const VelocityCommand& v,
           e = arc.at(horizon * k / steps);
           const float d = map.distance_at(e.x, e.y);
           ++r.poses;
-          ok = pose_free(e.x, e.y, e.yaw, d, map);
+          float c = 0.0F;
+          ok = pose_free(e.x, e.y, e.yaw, d, map, c);
           d_min = std::min(d_min, d);
         }
       } else {
         const int steps =
             std::max(1, static_cast<int>(std::ceil(std::max(
                             vs * horizon / r.step, std::fabs(ws) * horizon / r.angle_step))));
-        double t_prev = 0.0;
-        float d_prev = d0;
+        Probe prev = start;
         for (int k = 1; k <= steps && ok; ++k) {
-          const double t = horizon * k / steps;
-          e = arc.at(t);
-          const float d = map.distance_at(e.x, e.y);
+          Probe cur{horizon * k / steps, 0.0F, 0.0F};
+          e = arc.at(cur.t);
+          cur.d = map.distance_at(e.x, e.y);
           ++r.poses;
-          ok = pose_free(e.x, e.y, e.yaw, d, map) &&
-               gap_free(arc, t_prev, d_prev, t, d, map, 6, r.poses);
-          d_min = std::min(d_min, d);
-          t_prev = t;
-          d_prev = d;
+          ok = pose_free(e.x, e.y, e.yaw, cur.d, map, cur.c) &&
+               gap_free(arc, prev, cur, map, 6, r.poses);
+          d_min = std::min(d_min, cur.d);
+          prev = cur;
         }
       }
       double path_dist = 0.0, to_go = 0.0;

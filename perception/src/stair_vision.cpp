@@ -13,6 +13,14 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kPyramidLevels = 6;  // windows of 1, 2, 4, ... 32 px
 
+// std::lround of a float (halves away from zero), without the library call: the float's
+// value plus a half is exact in double, and truncation then rounds the same way. The Hough
+// votes call it for every edge pixel and angle.
+inline int round_half_away(float v) {
+  const double d = static_cast<double>(v);
+  return static_cast<int>(d >= 0.0 ? d + 0.5 : d - 0.5);
+}
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -400,8 +408,9 @@ void StairVision::hough_on(const std::uint8_t* e, core::FixedVector<ImageLine>& 
     if (mask[pt] == 0) continue;  // taken by an earlier segment
     int best = threshold - 1, best_n = 0;
     for (std::size_t n = 0; n < num_angle_; ++n) {
-      const int rr =
-          static_cast<int>(std::lround(x * trig[2 * n] + y * trig[2 * n + 1])) + half_rho;
+      const int rr = round_half_away(static_cast<float>(x) * trig[2 * n] +
+                                     static_cast<float>(y) * trig[2 * n + 1]) +
+                     half_rho;
       const int v = ++acc[static_cast<std::ptrdiff_t>(n) * nrho + rr];
       if (v > best) {
         best = v;
@@ -472,8 +481,9 @@ void StairVision::hough_on(const std::uint8_t* e, core::FixedVector<ImageLine>& 
       if (!good) continue;
       const int j1 = static_cast<int>(q % w_), i1 = static_cast<int>(q / w_);
       for (std::size_t n = 0; n < num_angle_; ++n) {
-        const int rr =
-            static_cast<int>(std::lround(j1 * trig[2 * n] + i1 * trig[2 * n + 1])) + half_rho;
+        const int rr = round_half_away(static_cast<float>(j1) * trig[2 * n] +
+                                       static_cast<float>(i1) * trig[2 * n + 1]) +
+                       half_rho;
         --acc[static_cast<std::ptrdiff_t>(n) * nrho + rr];
       }
     }

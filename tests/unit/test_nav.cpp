@@ -149,6 +149,60 @@ TEST(Costmap, ObstacleLayerMarksAndRaysClear) {
   EXPECT_EQ(m.cost(12, 12), kCostFree);
 }
 
+// A sweep's rays against the same rays one by one in Nav2's order (every clear, then every
+// mark), on a rolling window that has wrapped: the same obstacle layer whatever the points'
+// order, with the rays to one end cell traced once; rays leaving the window clear what of
+// them lies inside.
+TEST(Costmap, SweepRaysClearThenMarkInAnyOrderAndTraceEachEndOnce) {
+  std::mt19937 rng(3);
+  core::Arena arena("t");
+  CostmapParams p = small_params(60, true);
+  p.unknown_is_free = true;
+  Costmap a, b, ref;
+  ASSERT_TRUE(a.init(arena, p));
+  ASSERT_TRUE(b.init(arena, p));
+  ASSERT_TRUE(ref.init(arena, p));
+  for (Costmap* m : {&a, &b, &ref}) m->move_to(1.37, -0.81);  // storage wraps mid-window
+  struct Ray {
+    int ex, ey;
+    Costmap::RayEnd end;
+  };
+  const int sx = a.cell_x(1.37), sy = a.cell_y(-0.81);
+  std::uniform_int_distribution<int> off(-40, 40), kind(0, 2);
+  for (int sweep = 0; sweep < 6; ++sweep) {
+    std::vector<Ray> rays;
+    for (int k = 0; k < 400; ++k) {
+      // Few distinct ends: the same cells are hit, seen through and cut again and again.
+      const int ex = sx + off(rng) / 10 * 10, ey = sy + off(rng) / 10 * 10;
+      rays.push_back({ex, ey, static_cast<Costmap::RayEnd>(kind(rng))});
+    }
+    a.begin_sweep();
+    for (const Ray& r : rays) a.sweep_ray(sx, sy, r.ex, r.ey, r.end);
+    a.end_sweep();
+    std::shuffle(rays.begin(), rays.end(), rng);
+    b.begin_sweep();
+    for (const Ray& r : rays) b.sweep_ray(sx, sy, r.ex, r.ey, r.end);
+    b.end_sweep();
+    for (const Ray& r : rays) {
+      ref.clear_ray(sx, sy, r.ex, r.ey, r.end == Costmap::RayEnd::kClear);
+    }
+    for (const Ray& r : rays) {
+      if (r.end == Costmap::RayEnd::kMark) ref.mark(r.ex, r.ey);
+    }
+  }
+  int marked = 0;
+  const CellBox w = ref.window();
+  for (int y = w.y0; y < w.y1; ++y) {
+    for (int x = w.x0; x < w.x1; ++x) {
+      ASSERT_EQ(a.obstacle_value(x, y), ref.obstacle_value(x, y)) << x << "," << y;
+      ASSERT_EQ(b.obstacle_value(x, y), ref.obstacle_value(x, y)) << x << "," << y;
+      if (ref.obstacle_value(x, y) == kCostLethal) ++marked;
+    }
+  }
+  EXPECT_GT(marked, 20);
+  EXPECT_GT(a.sweep_rays_merged(), a.sweep_rays_traced());  // most rays shared an end
+}
+
 TEST(Costmap, SemanticLayerStairsLethalDoorsPassable) {
   core::Arena arena("t");
   Costmap m;
@@ -307,6 +361,16 @@ TEST(GlobalPlanner, TimeBudgetEndsTheSearchWithTheReason) {
 
 // --- DWA ---
 
+// A fixed map for the planner's footprint: inscribed radius 0.25 m, inflation to 0.6 m, the
+// distance field to 1.6 m.
+CostmapParams dwa_params(int n) {
+  CostmapParams cp = small_params(n);
+  cp.inflation.inscribed_radius = 0.25;
+  cp.inflation.inflation_radius = 0.6;
+  cp.inflation.distance_cap = 1.6;
+  return cp;
+}
+
 struct Disc {
   double x, y, r;
 };
@@ -349,10 +413,7 @@ TEST(Dwa, NeverChoosesACollidingTrajectoryInAnyMode) {
        {StepMode::kFine, StepMode::kCoarse, StepMode::kHybrid, StepMode::kContinuous}) {
     for (int trial = 0; trial < 25; ++trial) {
       core::Arena arena("t");
-      CostmapParams cp = small_params(160);
-      cp.inflation.inscribed_radius = 0.25;
-      cp.inflation.inflation_radius = 0.6;
-      cp.inflation.distance_cap = 1.6;
+      const CostmapParams cp = dwa_params(160);
       Costmap m;
       ASSERT_TRUE(m.init(arena, cp));
       std::vector<Disc> discs;
@@ -403,10 +464,7 @@ TEST(Dwa, NeverChoosesACollidingTrajectoryInAnyMode) {
 
 TEST(Dwa, CoarseStepsDoNotTunnelThroughAThinWall) {
   core::Arena arena("t");
-  CostmapParams cp = small_params(160);
-  cp.inflation.inscribed_radius = 0.25;
-  cp.inflation.inflation_radius = 0.6;
-  cp.inflation.distance_cap = 1.6;
+  const CostmapParams cp = dwa_params(160);
   Costmap m;
   ASSERT_TRUE(m.init(arena, cp));
   // One cell thick wall across x = 2.02 m; the path runs straight through it.
@@ -436,10 +494,7 @@ TEST(Dwa, CoarseStepsDoNotTunnelThroughAThinWall) {
 
 TEST(Dwa, StepFollowsObstacleDistanceAndEndPoseIsEvaluated) {
   core::Arena arena("t");
-  CostmapParams cp = small_params(160);
-  cp.inflation.inscribed_radius = 0.25;
-  cp.inflation.inflation_radius = 0.6;
-  cp.inflation.distance_cap = 1.6;
+  const CostmapParams cp = dwa_params(160);
   Costmap m;
   ASSERT_TRUE(m.init(arena, cp));
   rasterise(m, {{4.0, 4.0, 0.2}});
@@ -496,6 +551,99 @@ TEST(Dwa, RotateInPlaceHasHysteresis) {
   EXPECT_FALSE(fresh.compute({4.0, 2.0, M_PI / 2 - 0.6}, {}, m).rotating);
 }
 
+// The footprint's clearance bound against brute force over every lethal cell centre: never
+// more than the true distance from the grown rectangle, and tight enough to prove most poses
+// near (not touching) obstacles free, where the circumscribed disc cannot; the exact
+// clearance equal to it.
+TEST(Dwa, ClearanceBoundIsALowerBoundAndProvesPosesNearObstaclesFree) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  core::Arena arena("t");
+  const CostmapParams cp = dwa_params(120);
+  Costmap m;
+  ASSERT_TRUE(m.init(arena, cp));
+  std::vector<Disc> discs;
+  for (int k = 0; k < 30; ++k) discs.push_back({6.0 * u(rng), 6.0 * u(rng), 0.03 + 0.2 * u(rng)});
+  rasterise(m, discs);
+  std::vector<std::pair<double, double>> lethal;
+  for (int y = 0; y < 120; ++y) {
+    for (int x = 0; x < 120; ++x) {
+      if (m.cost(x, y) == kCostLethal) lethal.emplace_back(m.world_x(x), m.world_y(y));
+    }
+  }
+  DwaParams dp;
+  DwaPlanner dwa;
+  ASSERT_TRUE(dwa.init(arena, dp));
+  std::vector<Waypoint> path{{3.0, 3.0}, {3.5, 3.0}};
+  ASSERT_TRUE(dwa.set_path(path.data(), path.size()));
+  (void)dwa.compute({3.0, 3.0, 0.0}, {}, m);  // makes the cover for this resolution
+  const double grow = 0.7072 * m.resolution();
+  const double hl = dp.half_length + grow, hw = dp.half_width + grow;
+  const double r_circ = std::hypot(dp.half_length, dp.half_width);
+  int near = 0, proved = 0, collided = 0;
+  for (int k = 0; k < 8000; ++k) {
+    const core::Pose2 p{0.6 + 4.8 * u(rng), 0.6 + 4.8 * u(rng), 2 * M_PI * u(rng)};
+    const float c = dwa.clearance(p.x, p.y, p.yaw, m);
+    const double cs = std::cos(p.yaw), sn = std::sin(p.yaw);
+    double truth = 1e9;  // distance from the grown rectangle to the nearest lethal centre
+    for (auto [x, y] : lethal) {
+      const double lx = cs * (x - p.x) + sn * (y - p.y), ly = -sn * (x - p.x) + cs * (y - p.y);
+      truth = std::min(
+          truth, std::hypot(std::max(0.0, std::fabs(lx) - hl), std::max(0.0, std::fabs(ly) - hw)));
+    }
+    ASSERT_LE(c, truth + 1e-4) << "pose " << p.x << "," << p.y << "," << p.yaw;
+    const bool collides = dwa.footprint_collides(p, m);
+    if (c >= 0.0F) {
+      EXPECT_FALSE(collides);
+    }
+    // The exact clearance: the distance up to two cells, -1 exactly where it collides.
+    const float exact = dwa.footprint_clearance(p, m);
+    if (collides) {
+      ++collided;
+      ASSERT_EQ(exact, -1.0F);
+    } else {
+      ASSERT_NEAR(exact, std::min(truth, 2.0 * m.resolution()), 1e-4);
+    }
+    // In the band the circumscribed disc leaves to the exact footprint check.
+    const double d = m.distance_at(p.x, p.y);
+    if (truth > 0.05 && d < r_circ + m.resolution()) {
+      ++near;
+      if (c >= 0.0F) ++proved;
+    }
+  }
+  EXPECT_GT(collided, 100);
+  EXPECT_GT(near, 200);
+  EXPECT_GT(proved, near * 6 / 10) << proved << " of " << near;
+}
+
+// Driving down a corridor 0.3 m wider than the robot: the clearance bound proves the gaps
+// between a trajectory's poses free instead of splitting each into 2^6 poses (119 000 lookups
+// in this cycle without the bounds, 5 700 with them; the default mission's local_plan peaked
+// at 120 ms on such cycles).
+TEST(Dwa, ANarrowCorridorCostsFewLookups) {
+  core::Arena arena("t");
+  const CostmapParams cp = dwa_params(160);
+  Costmap m;
+  ASSERT_TRUE(m.init(arena, cp));
+  rasterise(m, {});
+  const int lo = m.cell_y(4.0 - 0.40), hi = m.cell_y(4.0 + 0.40);
+  for (int x = 0; x < 160; ++x) {
+    m.set_static(x, lo, kCostLethal);
+    m.set_static(x, hi, kCostLethal);
+  }
+  (void)m.update_all();
+  DwaParams dp;
+  DwaPlanner dwa;
+  ASSERT_TRUE(dwa.init(arena, dp));
+  std::vector<Waypoint> path;
+  for (int k = 0; k <= 100; ++k) path.push_back({1.0 + 0.05 * k, 4.0});
+  ASSERT_TRUE(dwa.set_path(path.data(), path.size()));
+  const DwaResult r = dwa.compute({2.0, 4.0, 0.0}, {0.4, 0.0}, m);
+  ASSERT_TRUE(r.valid);
+  EXPECT_GT(r.command.linear, 0.3);  // still drives on down the corridor
+  EXPECT_LT(r.poses, 10000U) << r.poses << " lookups";
+}
+
 // --- recovery and navigator ---
 
 TEST(Recovery, BackUpStopsAtItsDistanceAndAtAnObstacleBehind) {
@@ -548,10 +696,7 @@ struct NavWorld {
   DwaPlanner dwa;
   Navigator nav;
   explicit NavWorld(const std::vector<Disc>& discs, const NavigatorParams& np = {}) {
-    CostmapParams cp = small_params(200);
-    cp.inflation.inscribed_radius = 0.25;
-    cp.inflation.inflation_radius = 0.6;
-    cp.inflation.distance_cap = 1.6;
+    const CostmapParams cp = dwa_params(200);
     EXPECT_TRUE(global.init(arena, cp));
     EXPECT_TRUE(local.init(arena, cp));
     rasterise(global, discs);

@@ -114,6 +114,20 @@ class Costmap {
   // `clear_range` for a return without a hit) clears the cells on the way.
   void mark(int gx, int gy);
   void clear_ray(int sx, int sy, int ex, int ey, bool include_end);
+  // One sensor sweep's rays at once, in Nav2's obstacle-layer order: every ray clears, then
+  // every hit marks, so a hit is not undone by a neighbouring ray of the same sweep and the
+  // result does not depend on the points' order. A ray from one origin cell to one end cell
+  // is traced once per sweep (a dense lidar sends thousands of points into the same cells).
+  enum class RayEnd : std::uint8_t {
+    kKeep,   // a ray cut at its range: its end cell says nothing
+    kClear,  // seen through (a floor return): the end cell clears too
+    kMark,   // a hit: the end cell marks, after the sweep's clearing
+  };
+  void begin_sweep();
+  void sweep_ray(int sx, int sy, int ex, int ey, RayEnd end);
+  void end_sweep();  // the marks land
+  [[nodiscard]] std::uint64_t sweep_rays_traced() const { return rays_traced_; }
+  [[nodiscard]] std::uint64_t sweep_rays_merged() const { return rays_merged_; }
   // Forget the obstacle layer within `radius` of (x, y), outside the robot's own disc: the
   // recovery "clear around the robot".
   void clear_obstacles_around(double x, double y, double radius);
@@ -166,6 +180,13 @@ class Costmap {
   void combine(const CellBox& b);
   void inflate(const CellBox& write, const CellBox& sources);
   void edt_1d(const float* f, int n, float* d);
+  void clear_cells(int sx, int sy, int ex, int ey);  // the ray without its end cell
+  void clear_cell(std::size_t i, int gx, int gy) {
+    std::uint8_t& c = obstacle_[i];
+    if (c == kCostFree) return;
+    c = kCostFree;
+    touch(gx, gy);
+  }
 
   CostmapParams p_{};
   int ox_ = 0, oy_ = 0;
@@ -177,13 +198,25 @@ class Costmap {
   core::FixedVector<std::uint8_t> cost_;
   core::FixedVector<float> dist_;
   core::FixedVector<float> d2_;      // squared cell distance scratch over the EDT region
-  core::FixedVector<float> line_f_;  // 1D EDT scratch
-  core::FixedVector<float> line_d_;
+  core::FixedVector<float> line_d_;  // 1D EDT scratch
   core::FixedVector<float> line_z_;
   core::FixedVector<int> line_v_;
   core::FixedVector<std::size_t> col_;          // storage offsets of the EDT region's columns
   core::FixedVector<std::size_t> row_;          // and rows (relative to its first)
   core::FixedVector<std::uint8_t> cost_table_;  // by squared cell distance
+  core::FixedVector<float> dist_table_;         // metres, capped, by squared cell distance
+  // Sweep batching: per cell the batch that traced a ray to it (shifted, low bit: its end
+  // cleared) and the sweep that marked it; the sweep's marks, as lattice cells.
+  core::FixedVector<std::uint32_t> ray_stamp_;
+  core::FixedVector<std::uint32_t> mark_stamp_;
+  struct Cell {
+    int x, y;
+  };
+  core::FixedVector<Cell> marks_;
+  std::uint32_t batch_ = 0, sweep_ = 0;
+  int batch_sx_ = 0, batch_sy_ = 0;  // the batch's origin cell
+  bool batch_open_ = false;
+  std::uint64_t rays_traced_ = 0, rays_merged_ = 0;
   CellBox dirty_{};
   std::uint64_t updates_ = 0;
   std::uint64_t cells_inflated_ = 0;

@@ -93,6 +93,16 @@ class DwaPlanner {
 
   // The exact footprint at `pose` overlaps a lethal cell (or leaves the map window).
   [[nodiscard]] bool footprint_collides(const core::Pose2& pose, const Costmap& map) const;
+  // A lower bound of the distance from the footprint at (x, y, yaw), grown as
+  // footprint_collides grows it, to the nearest lethal cell centre; negative where none is
+  // proved (near the window's edge, or before the first compute on a map of this resolution).
+  // Discs along the footprint's length cover it: the least distance at their centres less
+  // their radius.
+  [[nodiscard]] float clearance(double x, double y, double yaw, const Costmap& map) const;
+  // The exact distance from the grown footprint to the nearest lethal cell centre, up to two
+  // cells (scanning the cells around it); -1 when one is inside (a collision), 0
+  // when free but next to the window's edge.
+  [[nodiscard]] float footprint_clearance(const core::Pose2& pose, const Costmap& map) const;
   // Whether the straight move from `pose` by `distance` (negative: backwards) is free.
   [[nodiscard]] bool segment_free(const core::Pose2& pose, double distance,
                                   const Costmap& map) const;
@@ -112,18 +122,34 @@ class DwaPlanner {
                                   double& to_go, std::size_t& index) const;
   [[nodiscard]] double heading_error(const core::Pose2& pose, std::size_t from) const;
   void update_nearest(const core::Pose2& pose);
-  [[nodiscard]] bool pose_free(double x, double y, double yaw, float d, const Costmap& map) const;
+  // `d`: the distance at the pose's centre; `c` gets a lower bound of the footprint's clearance
+  // (negative where none was proved).
+  [[nodiscard]] bool pose_free(double x, double y, double yaw, float d, const Costmap& map,
+                               float& c) const;
+  void make_cover(double res);
   // A constant-velocity arc from a pose; `speed` is |v| (the arc length rate).
   struct Arc {
     double x0, y0, yaw0, v, w;
     [[nodiscard]] core::Pose2 at(double t) const;
   };
-  [[nodiscard]] bool gap_free(const Arc& arc, double t0, float d0, double t1, float d1,
-                              const Costmap& map, int depth, std::uint32_t& lookups) const;
+  // The poses of `arc` between t0 and t1 (centre distances d, clearance bounds c) are free.
+  struct Probe {
+    double t;
+    float d, c;
+  };
+  [[nodiscard]] bool gap_free(const Arc& arc, const Probe& a, const Probe& b, const Costmap& map,
+                              int depth, std::uint32_t& lookups) const;
   void step_for(float d0, double& ds, double& dth) const;
 
   DwaParams p_{};
   double r_in_ = 0.25, r_circ_ = 0.4;
+  // The cover (make_cover), for the map resolution it was made for.
+  double cover_res_ = 0.0;
+  int cover_k_ = 1;
+  double cover_first_ = 0.0, cover_step_ = 0.0;  // local x of the first centre, spacing
+  double cover_rho_ = 0.0;                       // disc radius
+  double reach_ = 0.0;         // farthest point of the grown footprint from its centre
+  double cover_margin_ = 0.1;  // m: footprint_clearance looks this far (two cells)
   core::FixedVector<Waypoint> path_;
   core::FixedVector<double> cum_;  // path length at each point
   core::FixedVector<Field> field_;
