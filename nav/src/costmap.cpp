@@ -198,8 +198,6 @@ void Costmap::begin_sweep() {
     std::fill(mark_stamp_.data(), mark_stamp_.data() + mark_stamp_.size(), 0U);
     sweep_ = 1;
   }
-  marks_.clear();
-  batch_open_ = false;
 }
 
 void Costmap::sweep_ray(int sx, int sy, int ex, int ey, RayEnd end) {
@@ -213,8 +211,7 @@ void Costmap::sweep_ray(int sx, int sy, int ex, int ey, RayEnd end) {
     batch_sy_ = sy;
     batch_open_ = true;
   }
-  const bool inside = contains(ex, ey);
-  if (inside) {
+  if (contains(ex, ey)) {
     const std::size_t i = index(ex, ey);
     std::uint32_t& st = ray_stamp_[i];
     const bool traced = (st >> 1U) == batch_;
@@ -261,8 +258,8 @@ void Costmap::clear_obstacles_around(double x, double y, double radius) {
 
 void Costmap::combine(const CellBox& b) {
   const bool unknown_free = p_.unknown_is_free;
-  // Over runs of cells that sit side by side in storage (a rolling map's row wraps once at
-  // most), so the loop has no index arithmetic and vectorises.
+  // Over runs of cells that sit side by side in storage, so the loop has no index arithmetic
+  // and vectorises.
   auto run = [&](std::size_t i0, int n) {
     const std::uint8_t* __restrict s = static_.data() + i0;
     const std::uint8_t* __restrict o = obstacle_.data() + i0;
@@ -275,14 +272,8 @@ void Costmap::combine(const CellBox& b) {
       out[k] = lethal ? kCostLethal : (unknown ? kCostUnknown : kCostFree);
     }
   };
-  const auto nx = static_cast<std::size_t>(p_.nx);
   for (int gy = b.y0; gy < b.y1; ++gy) {
-    const std::size_t i0 = index(b.x0, gy);
-    const auto col = static_cast<int>(i0 % nx);
-    const int n = b.x1 - b.x0;
-    const int first = std::min(n, p_.nx - col);
-    run(i0, first);
-    if (first < n) run(i0 - static_cast<std::size_t>(col), n - first);  // wrapped to column 0
+    for_row_runs(gy, b.x0, b.x1, [&](std::size_t i0, int, int n) { run(i0, n); });
   }
 }
 

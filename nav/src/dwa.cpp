@@ -104,9 +104,8 @@ void DwaPlanner::step_for(float d0, double& ds, double& dth) const {
 
 bool DwaPlanner::footprint_collides(const core::Pose2& pose, const Costmap& map) const {
   // Lethal cells whose centre lies within the rectangle grown by half a cell's diagonal.
-  const double res = map.resolution();
-  const double grow = 0.7072 * res;
-  const double hl = p_.half_length + grow, hw = p_.half_width + grow;
+  const HalfSizes grown = grown_half_sizes(map.resolution());
+  const double hl = grown.length, hw = grown.width;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const double ex = std::fabs(c) * hl + std::fabs(s) * hw;
   const double ey = std::fabs(s) * hl + std::fabs(c) * hw;
@@ -124,10 +123,9 @@ bool DwaPlanner::footprint_collides(const core::Pose2& pose, const Costmap& map)
 }
 
 void DwaPlanner::make_cover(double res) {
-  // footprint_collides counts lethal cell centres within the rectangle grown by half a cell's
-  // diagonal.
-  const double grow = 0.7072 * res;
-  const double hl = p_.half_length + grow, hw = p_.half_width + grow;
+  // footprint_collides counts lethal cell centres within the grown rectangle.
+  const HalfSizes grown = grown_half_sizes(res);
+  const double hl = grown.length, hw = grown.width;
   // Enough discs that their radius passes the half width by at most a quarter cell.
   const double span = std::sqrt(0.5 * res * hw + 0.0625 * res * res);
   cover_k_ = std::clamp(static_cast<int>(std::ceil(hl / span)), 1, 8);
@@ -161,9 +159,8 @@ float DwaPlanner::clearance(double x, double y, double yaw, const Costmap& map) 
 }
 
 float DwaPlanner::footprint_clearance(const core::Pose2& pose, const Costmap& map) const {
-  const double res = map.resolution();
-  const double grow = 0.7072 * res;
-  const double hl = p_.half_length + grow, hw = p_.half_width + grow;
+  const HalfSizes grown = grown_half_sizes(map.resolution());
+  const double hl = grown.length, hw = grown.width;
   const double margin = cover_margin_;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
   const double ex = std::fabs(c) * hl + std::fabs(s) * hw + margin;
@@ -173,25 +170,24 @@ float DwaPlanner::footprint_clearance(const core::Pose2& pose, const Costmap& ma
   if (!map.contains(x0, y0) || !map.contains(x1, y1)) {
     return footprint_collides(pose, map) ? -1.0F : 0.0F;  // the window's edge: no clearance
   }
-  const int nx = map.nx();
   const std::uint8_t* cost = map.costs();
   double least2 = margin * margin;
-  for (int gy = y0; gy <= y1; ++gy) {
-    // Storage column and row of the row's first cell, stepped with the rolling wrap.
-    const std::size_t first = map.index(x0, gy);
-    const std::size_t row = first - first % static_cast<std::size_t>(nx);
-    int col = static_cast<int>(first % static_cast<std::size_t>(nx));
+  bool hit = false;  // a lethal centre inside: collision
+  for (int gy = y0; gy <= y1 && !hit; ++gy) {
     const double dy = map.world_y(gy) - pose.y;
-    for (int gx = x0; gx <= x1; ++gx, col = col + 1 == nx ? 0 : col + 1) {
-      if (cost[row + static_cast<std::size_t>(col)] != kCostLethal) continue;
-      const double dx = map.world_x(gx) - pose.x;
-      const double qx = std::max(0.0, std::fabs(c * dx + s * dy) - hl);
-      const double qy = std::max(0.0, std::fabs(-s * dx + c * dy) - hw);
-      const double d2 = qx * qx + qy * qy;
-      if (d2 <= 0.0) return -1.0F;  // a lethal centre inside: collision
-      least2 = std::min(least2, d2);
-    }
+    map.for_row_runs(gy, x0, x1 + 1, [&](std::size_t i0, int gx0, int n) {
+      for (int k = 0; k < n && !hit; ++k) {
+        if (cost[i0 + static_cast<std::size_t>(k)] != kCostLethal) continue;
+        const double dx = map.world_x(gx0 + k) - pose.x;
+        const double qx = std::max(0.0, std::fabs(c * dx + s * dy) - hl);
+        const double qy = std::max(0.0, std::fabs(-s * dx + c * dy) - hw);
+        const double d2 = qx * qx + qy * qy;
+        hit = d2 <= 0.0;
+        least2 = std::min(least2, d2);
+      }
+    });
   }
+  if (hit) return -1.0F;
   return static_cast<float>(std::sqrt(least2));
 }
 
@@ -200,7 +196,7 @@ bool DwaPlanner::pose_free(double x, double y, double yaw, float d, const Costma
   if (d >= r_circ_ + map.resolution()) {
     // The grown footprint's circumscribed disc, less the lookup's half-cell diagonal.
     c = cover_res_ == map.resolution()
-            ? std::max(-1.0F, static_cast<float>(d - reach_ - 0.7072 * map.resolution()))
+            ? std::max(-1.0F, static_cast<float>(d - reach_ - kHalfCellDiagonal * map.resolution()))
             : -1.0F;
     return true;
   }

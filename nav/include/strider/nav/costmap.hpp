@@ -101,6 +101,17 @@ class Costmap {
     return static_cast<std::size_t>(iy) * static_cast<std::size_t>(p_.nx) +
            static_cast<std::size_t>(ix);
   }
+  // Cells x0 .. x1 - 1 of row gy (all in the window) as runs that sit side by side in
+  // storage: one, or two where a rolling map's row wraps. f(storage index, first gx, count).
+  template <typename F>
+  void for_row_runs(int gy, int x0, int x1, F&& f) const {
+    const std::size_t i0 = index(x0, gy);
+    const auto col = static_cast<int>(i0 % static_cast<std::size_t>(p_.nx));
+    const int n = x1 - x0;
+    const int first = n < p_.nx - col ? n : p_.nx - col;
+    f(i0, x0, first);
+    if (first < n) f(i0 - static_cast<std::size_t>(col), x0 + first, n - first);
+  }
   [[nodiscard]] const CostmapParams& params() const { return p_; }
 
   // Rolling maps: centre the window on (x, y). Cells that leave are forgotten (no copy).

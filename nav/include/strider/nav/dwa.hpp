@@ -127,6 +127,15 @@ class DwaPlanner {
   [[nodiscard]] bool pose_free(double x, double y, double yaw, float d, const Costmap& map,
                                float& c) const;
   void make_cover(double res);
+  // A lethal cell's centre counts when it lies within the footprint grown by half a cell's
+  // diagonal (just over sqrt(2) / 2 cells, so a cell touching the corner counts).
+  static constexpr double kHalfCellDiagonal = 0.7072;
+  struct HalfSizes {
+    double length, width;
+  };
+  [[nodiscard]] HalfSizes grown_half_sizes(double res) const {
+    return {p_.half_length + kHalfCellDiagonal * res, p_.half_width + kHalfCellDiagonal * res};
+  }
   // A constant-velocity arc from a pose; `speed` is |v| (the arc length rate).
   struct Arc {
     double x0, y0, yaw0, v, w;
