@@ -33,8 +33,8 @@ target_include_directories(strider_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tool
   PRIVATE ${STRIDER_APP_PRIVATE_DIRS})
 target_link_libraries(strider_tools PUBLIC strider::options strider::app
   PRIVATE strider::hal_canopen strider::hal_odrive strider::hal_linux strider::hal_lidar
-          strider::hal_scip strider::hal_mavlink yaml-cpp Threads::Threads opencv_core
-          opencv_imgproc opencv_imgcodecs opencv_ml)
+          strider::hal_scip strider::hal_mavlink yaml-cpp nlohmann_json::nlohmann_json
+          Threads::Threads opencv_core opencv_imgproc opencv_imgcodecs opencv_ml)
 
 add_executable(strider cli/main.cpp cli/signals.cpp)
 target_link_libraries(strider PRIVATE strider::tools)

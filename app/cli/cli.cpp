@@ -4,13 +4,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include <yaml-cpp/yaml.h>
-
-#include <stdexcept>
-#include <vector>
 
 #include "lidar_cli.hpp"
 #include "map_cli.hpp"
@@ -20,6 +18,7 @@
 #include "strider/app/config.hpp"
 #include "strider/app/eval.hpp"
 #include "strider/app/runtime.hpp"
+#include "strider/core/log.hpp"
 #include "version.hpp"
 
 namespace strider::app {
@@ -58,21 +57,6 @@ constexpr const char* kEvalUsage =
     "counts only where the report's true trajectory passed within 4 m. Recesses are never\n"
     "ground truth. Exit code 2 when a file cannot be read.\n";
 
-std::vector<Detection> read_detections(const YAML::Node& list, const char* size_key) {
-  std::vector<Detection> out;
-  if (!list || !list.IsSequence()) throw std::runtime_error("detections list missing");
-  for (const YAML::Node& d : list) {
-    Detection det;
-    det.x = d["x"].as<double>();
-    det.y = d["y"].as<double>();
-    det.yaw = d["yaw"].as<double>();
-    det.size = d[size_key].as<double>();
-    det.score = d["score"].as<double>();
-    out.push_back(det);
-  }
-  return out;
-}
-
 int cmd_eval(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
   std::string world_file, report_file;
   for (int i = 0; i < argc; ++i) {
@@ -97,21 +81,20 @@ int cmd_eval(int argc, const char* const* argv, std::FILE* out, std::FILE* err) 
     std::fprintf(err, "strider eval: %s\n", e.what());
     return 2;
   }
-  std::vector<XY> trajectory;
-  std::vector<Detection> doors, stairs;
+  ReportDetections run;
   try {
-    const YAML::Node r = YAML::LoadFile(report_file);  // JSON is YAML
-    const YAML::Node t = r["trajectory"];
-    if (!t || !t.IsSequence()) throw std::runtime_error("trajectory missing");
-    for (const YAML::Node& p : t) trajectory.push_back({p[0].as<double>(), p[1].as<double>()});
-    doors = read_detections(r["detections"]["doors"], "width");
-    stairs = read_detections(r["detections"]["stairs"], "steps");
+    std::ifstream in(report_file, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot open: " + core::errno_string(errno));
+    std::ostringstream text;
+    text << in.rdbuf();
+    run = read_report_json(text.str());
   } catch (const std::exception& e) {
     std::fprintf(err, "strider eval: %s: not a Strider report (%s)\n", report_file.c_str(),
                  e.what());
     return 2;
   }
-  const EvalResult res = evaluate(world.spec, trajectory, std::move(doors), std::move(stairs));
+  const EvalResult res =
+      evaluate(world.spec, run.trajectory, std::move(run.doors), std::move(run.stairs));
   const ClassScore* classes[2] = {&res.doors, &res.stairs};
   const char* names[2] = {"doors", "stairs"};
   for (int c = 0; c < 2; ++c) {

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
 
 namespace strider::app {
 
@@ -61,7 +66,70 @@ ClassScore score(std::size_t truths, std::vector<Detection> dets, const std::vec
   return out;
 }
 
+using Json = nlohmann::json;
+
+const Json& member(const Json& obj, const char* key, const std::string& where) {
+  const auto it = obj.find(key);
+  if (it == obj.end()) throw std::runtime_error(where + "." + key + " missing");
+  return *it;
+}
+
+// A number, or NaN for the null the report writes in place of a NaN or an infinity.
+double number(const Json& v, const std::string& where) {
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) throw std::runtime_error(where + " is not a number");
+  return v.get<double>();
+}
+
+const Json& array(const Json& v, const std::string& where) {
+  if (!v.is_array()) throw std::runtime_error(where + " is not a list");
+  return v;
+}
+
+std::vector<Detection> detections(const Json& list, const char* size_key,
+                                  const std::string& where) {
+  std::vector<Detection> out;
+  for (std::size_t i = 0; i < array(list, where).size(); ++i) {
+    const std::string at = where + "[" + std::to_string(i) + "]";
+    const Json& d = list[i];
+    if (!d.is_object()) throw std::runtime_error(at + " is not an object");
+    Detection det;
+    det.x = number(member(d, "x", at), at + ".x");
+    det.y = number(member(d, "y", at), at + ".y");
+    det.yaw = number(member(d, "yaw", at), at + ".yaw");
+    det.size = number(member(d, size_key, at), at + "." + size_key);
+    det.score = number(member(d, "score", at), at + ".score");
+    if (std::isnan(det.score)) det.score = -std::numeric_limits<double>::infinity();
+    out.push_back(det);
+  }
+  return out;
+}
+
 }  // namespace
+
+ReportDetections read_report_json(std::string_view text) {
+  Json r;
+  try {
+    r = Json::parse(text.begin(), text.end());
+  } catch (const Json::parse_error& e) {
+    throw std::runtime_error(std::string("not JSON: ") + e.what());
+  }
+  if (!r.is_object()) throw std::runtime_error("the report is not a JSON object");
+  ReportDetections out;
+  const Json& traj = array(member(r, "trajectory", "report"), "trajectory");
+  for (std::size_t i = 0; i < traj.size(); ++i) {
+    const std::string at = "trajectory[" + std::to_string(i) + "]";
+    const Json& p = array(traj[i], at);
+    if (p.size() < 2) throw std::runtime_error(at + " has fewer than two numbers");
+    const XY xy{number(p[0], at + "[0]"), number(p[1], at + "[1]")};
+    if (std::isfinite(xy.x) && std::isfinite(xy.y)) out.trajectory.push_back(xy);
+  }
+  const Json& det = member(r, "detections", "report");
+  if (!det.is_object()) throw std::runtime_error("detections is not an object");
+  out.doors = detections(member(det, "doors", "detections"), "width", "detections.doors");
+  out.stairs = detections(member(det, "stairs", "detections"), "steps", "detections.stairs");
+  return out;
+}
 
 EvalResult evaluate(const hal::sim::WorldSpec& world, const std::vector<XY>& trajectory,
                     std::vector<Detection> doors, std::vector<Detection> stairs) {

@@ -2,6 +2,10 @@
 // 4 m visibility rule, recesses never counted, and the printed line format.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 #include "strider/app/eval.hpp"
 
 namespace strider::app {
@@ -75,6 +79,60 @@ TEST(Eval, HigherScoreWinsAContestedTruthAndUnseenTruthIsIgnored) {
   r = evaluate(two_doors_one_flight(), all, {{2.0, 0.0, 0, 0.9, 0.9}}, {});
   EXPECT_EQ(r.doors.fn, 1U);
   EXPECT_DOUBLE_EQ(r.doors.recall(), 0.5);
+}
+
+// report.json read with a JSON library: the report's nulls (NaN and infinities) are read, not
+// refused; a missing or mistyped key is an error naming it.
+TEST(EvalReport, NullsAreReadAndTheirDetectionsScoredSafely) {
+  const std::string text = R"({"trajectory_dropped": 0, "cost": null,
+    "trajectory": [[0, 1, 0], [null, 1, 0], [2, 1, null], [8, 1, 0]],
+    "detections": {
+      "doors": [{"x": 2.05, "y": 0, "yaw": 0, "width": 0.9, "score": null},
+                {"x": 2.5, "y": 0, "yaw": null, "width": 0.9, "score": 0.3},
+                {"x": null, "y": 0, "yaw": 0, "width": 0.9, "score": 0.9}],
+      "stairs": [{"x": 7, "y": 2, "yaw": 0, "steps": 5, "sensors": ["lidar"],
+                  "camera_frames": 0, "score": 0.8}]}})";
+  const ReportDetections run = read_report_json(text);
+  ASSERT_EQ(run.trajectory.size(), 3U);  // the point with a null x is left out
+  EXPECT_DOUBLE_EQ(run.trajectory[1].x, 2.0);
+  ASSERT_EQ(run.doors.size(), 3U);
+  EXPECT_TRUE(std::isinf(run.doors[0].score) && run.doors[0].score < 0);
+  EXPECT_TRUE(std::isnan(run.doors[1].yaw));
+  ASSERT_EQ(run.stairs.size(), 1U);
+  EXPECT_DOUBLE_EQ(run.stairs[0].size, 5.0);
+
+  // The null score ranks last, so the 0.3 detection takes door 0; the null position matches
+  // nothing.
+  const EvalResult r = evaluate(two_doors_one_flight(), run.trajectory, run.doors, run.stairs);
+  EXPECT_EQ(r.doors.tp, 1U);
+  EXPECT_EQ(r.doors.fp, 2U);
+  EXPECT_EQ(r.stairs.tp, 1U);
+}
+
+TEST(EvalReport, MalformedReportsNameWhatIsWrong) {
+  auto error_of = [](const std::string& text) {
+    try {
+      (void)read_report_json(text);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string dets = R"("detections": {"doors": [], "stairs": []})";
+  EXPECT_NE(error_of("{\"trajectory\": [").find("not JSON"), std::string::npos);
+  EXPECT_NE(error_of("[1, 2]").find("not a JSON object"), std::string::npos);
+  EXPECT_NE(error_of("{" + dets + "}").find("report.trajectory missing"), std::string::npos);
+  EXPECT_NE(error_of(R"({"trajectory": [[0, "a"]], )" + dets + "}").find("trajectory[0][1]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"trajectory": [[0]], )" + dets + "}").find("trajectory[0]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"trajectory": [], "detections": {"doors": [{"x": 1}], "stairs": []}})")
+                .find("detections.doors[0].y missing"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"trajectory": [], "detections": {"doors": []}})")
+                .find("detections.stairs missing"),
+            std::string::npos);
+  EXPECT_EQ(error_of(R"({"trajectory": [], )" + dets + "}"), "no error");
 }
 
 }  // namespace

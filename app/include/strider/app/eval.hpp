@@ -9,6 +9,7 @@
 // true nor a false positive. Recesses are never ground truth. With no detections precision is
 // 1; with no counted ground truth recall is 1.
 #include <cstddef>
+#include <string_view>
 #include <vector>
 
 #include "strider/hal/sim/world_spec.hpp"
@@ -42,6 +43,18 @@ inline constexpr double kVisitedRadius = 4.0;
 struct XY {
   double x = 0, y = 0;
 };
+
+// What eval reads of a run's report.json: the true trajectory and the detections. The report
+// writes a NaN or an infinity as JSON's null: a null trajectory point is left out, a detection
+// with a null coordinate matches nothing (a false positive), a null score ranks last.
+struct ReportDetections {
+  std::vector<XY> trajectory;
+  std::vector<Detection> doors, stairs;
+};
+
+// Parses report.json's text with a JSON library; throws std::runtime_error naming the key
+// that is missing or of the wrong type, or where the JSON is malformed.
+[[nodiscard]] ReportDetections read_report_json(std::string_view text);
 
 [[nodiscard]] EvalResult evaluate(const hal::sim::WorldSpec& world,
                                   const std::vector<XY>& trajectory, std::vector<Detection> doors,
