@@ -25,7 +25,7 @@ target_include_directories(strider_app PRIVATE ${STRIDER_APP_PRIVATE_DIRS})
 # robot program does not depend on them.
 add_library(strider_tools STATIC
   tools/lidar_cli.cpp tools/map_cli.cpp tools/sensor_options.cpp tools/sensor_check.cpp tools/sim_sensor.cpp tools/ffs_gadget.cpp
-  tools/stair_dataset.cpp tools/stairs_cli.cpp tools/eval.cpp tools/drive_test.cpp
+  tools/stair_dataset.cpp tools/stair_margin.cpp tools/stairs_cli.cpp tools/eval.cpp tools/drive_test.cpp
   tools/ctl.cpp tools/carmen_log.cpp tools/slam_cli.cpp cli/cli.cpp cli/run_cli.cpp)
 add_library(strider::tools ALIAS strider_tools)
 target_include_directories(strider_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools

@@ -1,12 +1,15 @@
 #include "stairs_cli.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "stair_dataset.hpp"
+#include "stair_margin.hpp"
 #include "strider/app/config.hpp"
 #include "strider/perception/stair_classifier.hpp"
 #include "strider/perception/stair_vision.hpp"
@@ -29,7 +32,11 @@ constexpr const char* kTrainUsage =
     "                            [--variant geometric|thesis] [--rule "
     "both|positive|negative|margin]\n"
     "                            [--margin M] [--params PARAMS.yaml] [--seed S]\n"
-    "  Runs the stair pipeline on every frame and trains the classifier (deterministic).\n";
+    "                            [--validation DIR [--validation ...]]\n"
+    "  Runs the stair pipeline on every frame and trains the classifier (deterministic).\n"
+    "  --validation chooses the margin on those datasets (geometric, or --rule margin): the\n"
+    "  one whose worst viewpoint is farthest above the targets (sensitivity 0.98,\n"
+    "  specificity 0.93), and prints every candidate's figures.\n";
 constexpr const char* kEvalUsage =
     "usage: strider eval stairs --data DIR --model MODEL.yml [--rule R] [--margin M]\n"
     "                           [--errors FILE.csv]\n"
@@ -176,7 +183,7 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
     }
     return usage(err, "train", "expected the model kind: stairs", kTrainUsage);
   }
-  std::vector<std::string> dirs;
+  std::vector<std::string> dirs, validation;
   std::string model, params_file;
   perception::StairTrainOptions opt;
   for (int i = 1; i < argc; ++i) {
@@ -188,6 +195,8 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
     const bool has = i + 1 < argc;
     if (a == "--data" && has) {
       dirs.emplace_back(argv[++i]);
+    } else if (a == "--validation" && has) {
+      validation.emplace_back(argv[++i]);
     } else if (a == "--out" && has) {
       model = argv[++i];
     } else if (a == "--params" && has) {
@@ -214,6 +223,12 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
   }
   if (dirs.empty() || model.empty()) {
     return usage(err, "train", "--data and --out are required", kTrainUsage);
+  }
+  if (!validation.empty() && opt.variant == perception::StairVariant::kThesis &&
+      opt.rule != perception::StairRule::kMargin) {
+    return usage(err, "train",
+                 "--validation chooses a margin: the geometric variant or --rule margin",
+                 kTrainUsage);
   }
   StairVisionConfig cfg;
   if (!vision_params(params_file, cfg, err, "train")) return 2;
@@ -273,12 +288,60 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
   std::fprintf(
       out, "train stairs variant=%s frames=%zu groups=%zu stair_groups=%zu ignored=%zu out=%s\n",
       perception::to_string(opt.variant), frames, y.size(), positives, ignored, model.c_str());
+  if (validation.empty()) return 0;
+
+  // The operating point: the trained model's decision values on the validation frames, the
+  // margin chosen on them, and the model written again with it (training is deterministic,
+  // so only the margin differs).
+  core::Arena arena("model");
+  perception::StairClassifier clf;
+  if (!clf.load(arena, model, &error)) {
+    std::fprintf(err, "strider train: %s\n", error.c_str());
+    return 1;
+  }
+  std::vector<StairFrameScore> scores;
+  for (const std::string& dir : validation) {
+    StairDataset d;
+    if (!read_stair_dataset(dir, d, &error)) {
+      std::fprintf(err, "strider train: %s\n", error.c_str());
+      return 2;
+    }
+    const bool ok = run_dataset(d, clf.pipeline(), err, "train", nullptr,
+                                [&](const StairFrameLabel& l, const perception::StairVision& v) {
+                                  double best = -std::numeric_limits<double>::infinity();
+                                  for (std::size_t g = 0; g < v.group_count(); ++g) {
+                                    double s = 0.0;
+                                    (void)clf.is_stair(v.feature(g), &s);
+                                    best = std::max(best, s);
+                                  }
+                                  scores.push_back({l.stair, l.view, best});
+                                });
+    if (!ok) return 1;
+  }
+  const StairMarginChoice choice = choose_stair_margin(scores);
+  if (choice.rows.empty()) return 1;
+  for (std::size_t k = 0; k < choice.rows.size(); ++k) {
+    const StairMarginRow& r = choice.rows[k];
+    std::fprintf(out,
+                 "validation margin=%.2f human sensitivity=%.4f specificity=%.4f robot "
+                 "sensitivity=%.4f specificity=%.4f worst=%+.4f%s\n",
+                 r.margin, r.view[0].sensitivity(), r.view[0].specificity(),
+                 r.view[1].sensitivity(), r.view[1].specificity(), r.worst,
+                 k == choice.chosen ? " chosen" : "");
+  }
+  opt.margin = choice.margin;
+  if (!perception::train_stair_classifier(x.data(), y.data(), y.size(), dim, opt, model, &error)) {
+    std::fprintf(err, "strider train: %s\n", error.c_str());
+    return 1;
+  }
+  std::fprintf(out, "train stairs margin=%.2f chosen on %zu validation frames out=%s\n",
+               choice.margin, scores.size(), model.c_str());
   return 0;
 }
 
 int cmd_eval_stairs(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
   std::string dir, model, errors_file;
-  bool rule_set = false;
+  bool rule_set = false, margin_set = false;  // what is not given stays the model's
   perception::StairRule rule = perception::StairRule::kBoth;
   double margin = 0.0;
   for (int i = 0; i < argc; ++i) {
@@ -300,7 +363,7 @@ int cmd_eval_stairs(int argc, const char* const* argv, std::FILE* out, std::FILE
       rule_set = true;
     } else if (a == "--margin" && has) {
       margin = std::strtod(argv[++i], nullptr);
-      rule_set = true;
+      margin_set = true;
     } else if (a == "--errors" && has) {
       errors_file = argv[++i];
     } else {
@@ -318,7 +381,9 @@ int cmd_eval_stairs(int argc, const char* const* argv, std::FILE* out, std::FILE
     std::fprintf(err, "strider eval stairs: %s\n", error.c_str());
     return 2;
   }
-  if (rule_set) clf.set_rule(rule, margin);
+  if (rule_set || margin_set) {
+    clf.set_rule(rule_set ? rule : clf.rule(), margin_set ? margin : clf.margin());
+  }
   StairDataset d;
   if (!read_stair_dataset(dir, d, &error)) {
     std::fprintf(err, "strider eval stairs: %s\n", error.c_str());

@@ -4,7 +4,7 @@ strider_stairs_model: 1
 variant: geometric
 features: geometric
 rule: both
-margin: -2.9999999999999999e-01
+margin: -5.0000000000000003e-02
 max_range_m: 10.
 pipeline:
    dilate_kernel:

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The shipped RGB-D stair test set (seed 2, 400 frames from the worlds no model was trained
-# on) scored with the shipped geometric model; fails when a viewpoint falls below the
-# targets (sensitivity 0.98, specificity 0.93; docs/perception.md, "RGB-D stairs").
+# on, and nothing was tuned on: the margin comes from the validation set) scored with the
+# shipped geometric model; fails when a viewpoint falls below the targets (sensitivity 0.98,
+# specificity 0.93; docs/perception.md, "RGB-D stairs").
 #   stairs_eval.sh STRIDER SOURCE_DIR WORK_DIR
 set -euo pipefail
 strider=$1 src=$2 work=$3

@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "stair_dataset.hpp"
+#include "stair_margin.hpp"
 #include "stair_task.hpp"
 #include "strider/app/cli.hpp"
 #include "strider/perception/structures.hpp"
@@ -165,6 +167,45 @@ TEST(StairEval, ConfusionArithmetic) {
   EXPECT_EQ(none.sensitivity(), 0.0);  // no frames of a class: 0, not NaN
 }
 
+// The operating point from validation scores: the margin whose worst viewpoint is farthest
+// above the targets, the middle of a tie.
+TEST(StairMargin, TheWorstViewpointDecidesAndATieTakesItsMiddle) {
+  std::vector<app::StairFrameScore> f;
+  // Robot eye separated at any margin in (-2, 2); human eye: stair frames scoring 0.005 ..
+  // 0.995, non-stair frames -0.985 .. 0.005 (scores between the candidates).
+  for (int k = 0; k < 100; ++k) {
+    f.push_back({true, app::StairView::kHuman, 0.005 + 0.01 * k});
+    f.push_back({false, app::StairView::kHuman, -0.985 + 0.01 * k});
+    f.push_back({true, app::StairView::kRobot, 2.0});
+    f.push_back({false, app::StairView::kRobot, -2.0});
+  }
+  const app::StairMarginChoice c = app::choose_stair_margin(f, -1.0, 1.0, 0.05);
+  ASSERT_EQ(c.rows.size(), 41U);
+  // At 0 the human eye keeps every stair frame and 99 of 100 non-stair ones: both above the
+  // targets (worst: sensitivity, 0.02 above). At -0.05 specificity is 0.94 (0.01 above), at
+  // 0.05 sensitivity 0.95 (below).
+  EXPECT_NEAR(c.margin, 0.0, 1e-9);
+  EXPECT_NEAR(c.rows[c.chosen].view[0].specificity(), 0.99, 1e-12);
+  EXPECT_NEAR(c.rows[c.chosen].worst, 1.0 - app::kStairTargetSensitivity, 1e-12);
+  EXPECT_NEAR(c.rows[c.chosen - 1].worst, 0.94 - app::kStairTargetSpecificity, 1e-12);
+  EXPECT_LT(c.rows[c.chosen + 1].worst, 0.0);
+  for (const app::StairMarginRow& r : c.rows) EXPECT_LE(r.worst, c.rows[c.chosen].worst + 1e-12);
+
+  // Only human-eye frames, stairs at 1 and non-stairs at -1: every margin in [-1, 1) separates
+  // them; the middle of that run is chosen.
+  std::vector<app::StairFrameScore> g;
+  for (int k = 0; k < 10; ++k) {
+    g.push_back({true, app::StairView::kHuman, 1.0});
+    g.push_back({false, app::StairView::kHuman, -1.0});
+  }
+  const app::StairMarginChoice d = app::choose_stair_margin(g, -1.5, 1.5, 0.25);
+  EXPECT_NEAR(d.margin, -0.25, 1e-9);  // the run -1.0 .. 0.75 (eight candidates), lower middle
+  // A frame with no group (-infinity) is never a stair.
+  g.push_back({true, app::StairView::kHuman, -std::numeric_limits<double>::infinity()});
+  const app::StairMarginChoice e = app::choose_stair_margin(g, -1.5, 1.5, 0.25);
+  EXPECT_NEAR(e.rows[e.chosen].view[0].sensitivity(), 10.0 / 11.0, 1e-12);
+}
+
 TEST(StairDataset, LabelsAreReadAndBadLinesNamed) {
   const std::string dir = testing::TempDir() + "stairs_labels";
   std::filesystem::create_directories(dir);
@@ -241,6 +282,27 @@ TEST(StairCommands, DatasetTrainEvalEndToEnd) {
     ASSERT_EQ(tr.rc, 0) << tr.err;
   }
   EXPECT_EQ(slurp(m1), slurp(m2));
+  // The margin chosen on a validation set (here the same frames: only the mechanics are
+  // checked): every candidate printed, one chosen, written into the model.
+  const std::string m3 = dir + "/m3.yml";
+  const Cli tv = run_cli({"train", "stairs", "--data", dir, "--out", m3, "--params",
+                          src("config/default.yaml"), "--validation", dir});
+  ASSERT_EQ(tv.rc, 0) << tv.err;
+  const std::size_t chosen = tv.out.find(" chosen\n");
+  ASSERT_NE(chosen, std::string::npos) << tv.out;
+  EXPECT_EQ(tv.out.find(" chosen\n", chosen + 1), std::string::npos);
+  double margin = 99;
+  const std::size_t line = tv.out.rfind("validation margin=", chosen);
+  ASSERT_NE(line, std::string::npos);
+  ASSERT_EQ(std::sscanf(tv.out.c_str() + line, "validation margin=%lf", &margin), 1);
+  const Cli ev3 = run_cli({"eval", "stairs", "--data", dir, "--model", m3});
+  ASSERT_EQ(ev3.rc, 0) << ev3.err;
+  char expect[32];
+  std::snprintf(expect, sizeof expect, "margin=%g ", margin);
+  EXPECT_NE(ev3.out.find(expect), std::string::npos) << ev3.out;
+  const Cli thesis = run_cli(
+      {"train", "stairs", "--data", dir, "--out", m3, "--variant", "thesis", "--validation", dir});
+  EXPECT_EQ(thesis.rc, 2);  // the thesis' rule "both" has no margin to choose
 
   const Cli ev = run_cli(
       {"eval", "stairs", "--data", dir, "--model", src("config/models/stairs_geometric.yml")});
