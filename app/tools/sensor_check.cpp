@@ -344,14 +344,16 @@ int check_camera(const Options& o, std::FILE* out, std::FILE* err, const CliSign
   int step = 0;  // the vivid fault script's progress
   while (clock.now() < end && !stopped(signals)) {
     if (o.vivid_faults) {
-      // 1 s: three error frames; 2 s: half the buffers dropped; 3 s: none; 4 s: unplugged.
+      // 1 s: three error frames; 2 s: 80 % of the buffers dropped (vivid drops at random:
+      // at the 5 frames per second of an emulated guest half would leave a second without a
+      // drop one run in 30); 3 s: none; 4 s: unplugged.
       const double t = core::to_seconds(clock.now() - start);
       if (step < 3 && t > 1.0 + 0.1 * step) {
         if (!cam.set_control("Inject V4L2_BUF_FLAG_ERROR", 1))
           std::fprintf(err, "no error-injection control\n");
         ++step;
       } else if (step == 3 && t > 2.0) {
-        (void)cam.set_control("Percentage of Dropped Buffers", 50);
+        (void)cam.set_control("Percentage of Dropped Buffers", 80);
         ++step;
       } else if (step == 4 && t > 3.0) {
         (void)cam.set_control("Percentage of Dropped Buffers", 0);

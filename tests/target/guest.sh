@@ -265,7 +265,7 @@ run_usbffs() {
 }
 
 # v4l2: the capture driver on vivid's first video node, YUYV 640x480: streaming, then vivid's
-# error injection while it streams (error frames, half the buffers dropped, a disconnect).
+# error injection while it streams (error frames, most buffers dropped for a second, a disconnect).
 run_v4l2() {
   dev=""
   for n in /sys/class/video4linux/video*; do
