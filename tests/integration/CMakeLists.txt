@@ -1,17 +1,17 @@
 strider_test(strider_integration_run SOURCES test_run.cpp
-  LIBS strider::tools yaml-cpp LABELS integration)
+  LIBS strider::tools yaml-cpp LABELS integration COST 50)
 
 # Closed-loop navigation in every shipped world (several simulated minutes each): host-speed
 # builds only; the sanitized and emulated builds run the default mission's tests instead.
 if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   strider_test(strider_integration_nav_worlds SOURCES test_nav_worlds.cpp
-    LIBS strider::tools yaml-cpp LABELS "integration;nav-worlds")
+    LIBS strider::tools yaml-cpp LABELS "integration;nav-worlds" COST 50)
 endif()
 
 # The wire-level mission: a short run in every build; the whole mission against the direct
 # simulation's detections in host-speed builds.
 strider_test(strider_integration_wire SOURCES test_wire.cpp
-  LIBS strider::tools strider::hal_linux strider::hal_lidar yaml-cpp LABELS integration)
+  LIBS strider::tools strider::hal_linux strider::hal_lidar yaml-cpp LABELS integration COST 50)
 if(NOT STRIDER_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(strider_integration_wire PRIVATE STRIDER_WIRE_FULL_MISSION=1)
 else()
@@ -22,7 +22,7 @@ endif()
 # AddressSanitizer's own allocator forbids: it runs in every build but the asan one.
 if(NOT STRIDER_SANITIZE)
   strider_test(strider_integration_zero_alloc SOURCES test_zero_alloc.cpp $<TARGET_OBJECTS:strider_alloc_counter>
-    LIBS strider::tools LABELS integration)
+    LIBS strider::tools LABELS integration COST 50)
 endif()
 
 # The real binary, as a user runs it: exit codes and a valid JSON report. These start host
@@ -33,11 +33,11 @@ if(NOT CMAKE_CROSSCOMPILING)
     COMMAND ${CMAKE_COMMAND} -E env bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_run.sh
             $<TARGET_FILE:strider> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
   set_tests_properties(cli.run_default_mission PROPERTIES LABELS "integration;host-only"
-    TIMEOUT 300)
+    TIMEOUT 300 COST 50)
   add_test(NAME cli.slam
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slam_cli.sh $<TARGET_FILE:strider>
             ${CMAKE_CURRENT_BINARY_DIR}/slam_cli)
-  set_tests_properties(cli.slam PROPERTIES LABELS "integration;host-only" TIMEOUT 300)
+  set_tests_properties(cli.slam PROPERTIES LABELS "integration;host-only" TIMEOUT 300 COST 50)
   # The RGB-D stair classifier on the shipped test set (not under the sanitizers: rendering
   # 400 frames there takes minutes and checks nothing the unit tests do not).
   if(NOT STRIDER_SANITIZE)
@@ -45,6 +45,6 @@ if(NOT CMAKE_CROSSCOMPILING)
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stairs_eval.sh $<TARGET_FILE:strider>
               ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/stairs_test_set)
     set_tests_properties(cli.stairs_shipped_test_set PROPERTIES LABELS "integration;host-only"
-      TIMEOUT 600)
+      TIMEOUT 600 COST 50)
   endif()
 endif()
