@@ -1,11 +1,14 @@
 #pragma once
 // An in-memory ByteStream for driver tests: the test plays the device, writing what the driver
 // will read (`feed`) and reading what the driver sent (`sent`); it can refuse to open, fail a
-// read (an unplugged device) or split what it hands over into small reads.
+// read (an unplugged device), split what it hands over into small reads, or run a hook at
+// the start of a read (the driver's thread preempted just before it: time passes, bytes come).
 #include <algorithm>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "strider/hal/byte_stream.hpp"
@@ -32,6 +35,7 @@ class MemoryStream final : public hal::ByteStream {
       fail_next_read = false;
       return {core::StatusCode::kIoError, "unplugged"};
     }
+    if (before_read) std::exchange(before_read, nullptr)();  // once
     const std::size_t take = std::min({buf.size(), to_driver.size(), max_read});
     for (std::size_t i = 0; i < take; ++i) {
       buf[i] = to_driver.front();
@@ -64,6 +68,7 @@ class MemoryStream final : public hal::ByteStream {
   std::size_t max_read = 1 << 20;
   bool refuse_open = false;
   bool fail_next_read = false;
+  std::function<void()> before_read;
   int opens = 0, closes = 0, flushes = 0;
 
  private:

@@ -381,6 +381,53 @@ TEST(MavlinkImu, SamplesMappedToHostTimeAndTheBestStreamKept) {
   }
 }
 
+// The driver's thread preempted for 300 ms between taking the time and reading the link,
+// while a sample arrives: its receive time must be taken after the read. Taken before, it would
+// precede the sample's arrival, pull the minimum-offset filter 300 ms down, and stamp every
+// later sample 300 ms early (the robot then saw a fresh IMU as stale for good).
+TEST(MavlinkImu, APreemptionBeforeAReadDoesNotPullTheStampsEarly) {
+  FlightController fc;
+  core::Arena arena("t");
+  MavlinkImu imu({}, fc.link, fc.clock);
+  ASSERT_TRUE(imu.init(arena));
+  fc.heartbeat();
+  imu.poll();
+  const core::TimeNs base = fc.clock.now();
+  const auto usec = [&](core::TimeNs capture) {
+    return 1'000'000 + static_cast<std::uint64_t>((capture - base) / core::kNsPerUs);
+  };
+  std::vector<ImuSample> out(32);
+  std::size_t n = 0;
+  // Each sample delivered 2 ms after it was taken; the stamp is the capture time plus that.
+  const auto check = [&](const core::TimeNs& capture, const char* what) {
+    ASSERT_TRUE(imu.read(out, n).is_ok()) << what;
+    ASSERT_EQ(n, 1U) << what;
+    EXPECT_NEAR(static_cast<double>(out[0].stamp - (capture + core::from_ms(2))), 0.0, 20'000.0)
+        << what;
+  };
+  for (int i = 0; i < 4; ++i) {
+    const core::TimeNs capture = fc.clock.now();
+    fc.clock.advance(core::from_ms(2));
+    fc.highres(usec(capture), 0.0F);
+    check(capture, "steady");
+    fc.clock.advance(core::from_ms(3));
+  }
+  core::TimeNs late = 0;
+  fc.link.before_read = [&] {
+    fc.clock.advance(core::from_ms(300));
+    late = fc.clock.now() - core::from_ms(2);
+    fc.highres(usec(late), 0.0F);
+  };
+  check(late, "read after the preemption");  // `late` is set by the hook, inside read
+  for (int i = 0; i < 4; ++i) {
+    fc.clock.advance(core::from_ms(3));
+    const core::TimeNs capture = fc.clock.now();
+    fc.clock.advance(core::from_ms(2));
+    fc.highres(usec(capture), 0.0F);
+    check(capture, "after");
+  }
+}
+
 TEST(MavlinkImu, TimeBootMsWrapsAndScaledUnits) {
   FlightController fc;
   core::Arena arena("t");

@@ -122,7 +122,7 @@ core::Status UdpSpinningLidar::init(core::Arena& arena) {
   return core::Status::ok();
 }
 
-void UdpSpinningLidar::receive(core::TimeNs now) {
+void UdpSpinningLidar::receive() {
   auto* m = static_cast<Mmsg*>(mmsg_);
   while (size_ < cfg_.ring_packets) {
     // Contiguous free slots from the tail, at most one batch.
@@ -147,6 +147,10 @@ void UdpSpinningLidar::receive(core::TimeNs now) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++counters_.socket_errors;
       return;
     }
+    // The receive time after the call: a time taken before it could precede a datagram's
+    // arrival (the thread preempted in between), and the sensor clock's minimum-offset filter
+    // would keep that too-early offset for a long time.
+    const core::TimeNs now = clock_.now();
     for (int i = 0; i < got; ++i) {
       const msghdr& h = m->headers[i].msg_hdr;
       Slot& s = meta_[(tail + static_cast<std::size_t>(i)) % cfg_.ring_packets];
@@ -263,9 +267,9 @@ bool UdpSpinningLidar::decode_next() {
 
 core::Status UdpSpinningLidar::read(LidarBatch& batch) {
   if (fd_ < 0) return {core::StatusCode::kUnavailable, "udp lidar not initialised"};
-  const core::TimeNs now = clock_.now();
-  receive(now);
+  receive();
   receive_device();
+  const core::TimeNs now = clock_.now();
   batch.count = 0;
   batch.sweep_complete = false;
   const std::size_t capacity =

@@ -82,7 +82,11 @@ void MavlinkImu::poll() {
       return;
     }
     if (n == 0) break;
-    parser_.feed({buf, n}, frame_, [&](const Frame& f) { handle(f, now); });
+    // The receive time after the read: one taken before it can precede the bytes' arrival
+    // (the thread preempted in between), and the device clock's minimum-offset filter would
+    // then keep an offset too small, every later stamp too early, for a long time.
+    const core::TimeNs rx = clock_.now();
+    parser_.feed({buf, n}, frame_, [&](const Frame& f) { handle(f, rx); });
   }
   if (now - last_rx_ > cfg_.silence_timeout) {
     ++counters_.silences;

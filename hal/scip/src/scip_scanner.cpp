@@ -122,12 +122,15 @@ void ScipScanner::poll() {
       return;
     }
     if (n == 0) break;
-    last_byte_ = now;
+    // The receive time after the read (the arrival-drift filter needs a time no earlier than
+    // the bytes' arrival; one taken before the read is not, if the thread was preempted).
+    const core::TimeNs rx = clock_.now();
+    last_byte_ = rx;
     if (state_ == ScipState::kDraining) continue;  // a stale stream: thrown away
     for (std::size_t i = 0; i < n && state_ != ScipState::kClosed; ++i) {
       std::string_view line;
       if (!lines_.push(static_cast<char>(buf[i]), line)) continue;
-      if (replies_.push(line, reply_)) on_reply(reply_, now);
+      if (replies_.push(line, reply_)) on_reply(reply_, rx);
     }
   }
   counters_.lines_too_long = lines_.too_long();

@@ -75,7 +75,7 @@ class UdpSpinningLidar final : public SpinningLidar {
     bool foreign;
     core::TimeNs rx;
   };
-  void receive(core::TimeNs now);
+  void receive();
   void receive_device();
   [[nodiscard]] bool decode_next();
 
