@@ -18,8 +18,16 @@ if(NOT EXISTS "${STRIDER_SYSROOT}/usr/include/aarch64-linux-gnu")
     "or set STRIDER_SYSROOT")
 endif()
 
-set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
-set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
+# JetPack 6 ships g++ 11: build with Debian's cross g++ 11 where it is installed (scripts/setup
+# --cross installs it, and scripts/sysroot-packages picks the same one for the sysroot's C++
+# library), else with the default cross compiler.
+find_program(_strider_cross_cxx NAMES aarch64-linux-gnu-g++-11 aarch64-linux-gnu-g++ NO_CACHE)
+if(NOT _strider_cross_cxx)
+  message(FATAL_ERROR "No aarch64-linux-gnu-g++: run `scripts/setup --cross`")
+endif()
+string(REGEX REPLACE "g\\+\\+(-[0-9]+)?$" "gcc\\1" _strider_cross_cc "${_strider_cross_cxx}")
+set(CMAKE_C_COMPILER "${_strider_cross_cc}")
+set(CMAKE_CXX_COMPILER "${_strider_cross_cxx}")
 set(CMAKE_SYSROOT "${STRIDER_SYSROOT}")
 set(CMAKE_FIND_ROOT_PATH "${STRIDER_SYSROOT}")
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
