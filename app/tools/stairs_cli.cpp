@@ -281,7 +281,9 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
   std::size_t positives = 0;
   for (const int v : y) positives += v == 1 ? 1 : 0;
   std::string error;
-  if (!perception::train_stair_classifier(x.data(), y.data(), y.size(), dim, opt, model, &error)) {
+  perception::TrainedStairModel trained;
+  if (!trained.train(x.data(), y.data(), y.size(), dim, opt, &error) ||
+      !trained.write(model, opt.rule, opt.margin, &error)) {
     std::fprintf(err, "strider train: %s\n", error.c_str());
     return 1;
   }
@@ -291,8 +293,7 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
   if (validation.empty()) return 0;
 
   // The operating point: the trained model's decision values on the validation frames, the
-  // margin chosen on them, and the model written again with it (training is deterministic,
-  // so only the margin differs).
+  // margin chosen on them, and the same model written again with it.
   core::Arena arena("model");
   perception::StairClassifier clf;
   if (!clf.load(arena, model, &error)) {
@@ -329,8 +330,7 @@ int cmd_train(int argc, const char* const* argv, std::FILE* out, std::FILE* err)
                  r.view[1].sensitivity(), r.view[1].specificity(), r.worst,
                  k == choice.chosen ? " chosen" : "");
   }
-  opt.margin = choice.margin;
-  if (!perception::train_stair_classifier(x.data(), y.data(), y.size(), dim, opt, model, &error)) {
+  if (!trained.write(model, opt.rule, choice.margin, &error)) {
     std::fprintf(err, "strider train: %s\n", error.c_str());
     return 1;
   }

@@ -1,6 +1,7 @@
 #include "strider/perception/stair_classifier.hpp"
 
 #include <cmath>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
@@ -283,9 +284,21 @@ const char* pipeline_difference(const StairVisionParams& a, const StairVisionPar
   return nullptr;
 }
 
-bool train_stair_classifier(const float* x, const int* labels, std::size_t n, std::size_t dim,
-                            const StairTrainOptions& opt, const std::string& path,
-                            std::string* error) {
+struct TrainedStairModel::Impl {
+  StairTrainOptions opt;
+  std::size_t vectors = 0, stairs = 0;
+  cv::Ptr<cv::ml::SVM> svm[2];  // thesis: positive, negative; geometric: the binary one
+  double signs[2] = {1.0, 1.0};
+};
+
+TrainedStairModel::TrainedStairModel() = default;
+TrainedStairModel::~TrainedStairModel() = default;
+TrainedStairModel::TrainedStairModel(TrainedStairModel&&) noexcept = default;
+TrainedStairModel& TrainedStairModel::operator=(TrainedStairModel&&) noexcept = default;
+
+bool TrainedStairModel::train(const float* x, const int* labels, std::size_t n, std::size_t dim,
+                              const StairTrainOptions& opt, std::string* error) {
+  impl_.reset();
   auto fail = [&](const std::string& what) {
     if (error != nullptr) *error = what;
     return false;
@@ -299,10 +312,75 @@ bool train_stair_classifier(const float* x, const int* labels, std::size_t n, st
   for (std::size_t i = 0; i < n; ++i) pos += labels[i] == 1 ? 1 : 0;
   if (pos < 2 || n - pos < 2)
     return fail("training needs at least two stair and two non-stair groups");
+  auto m = std::make_unique<Impl>();
+  m->opt = opt;
+  m->vectors = n;
+  m->stairs = pos;
   cv::setRNGSeed(static_cast<int>(opt.seed & 0x7fffffff));
   cv::setNumThreads(1);  // the same result on any machine
   const cv::Mat all(static_cast<int>(n), static_cast<int>(dim), CV_32F,
                     const_cast<float*>(x));  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  const auto term =
+      cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 100000, 1e-6);
+  if (opt.variant == StairVariant::kThesis) {
+    for (int k = 0; k < 2; ++k) {
+      const int want_label = k == 0 ? 1 : 0;
+      cv::Mat part;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (labels[i] == want_label) part.push_back(all.row(static_cast<int>(i)));
+      }
+      cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
+      svm->setType(cv::ml::SVM::ONE_CLASS);
+      svm->setKernel(cv::ml::SVM::RBF);
+      svm->setNu(opt.nu);
+      svm->setGamma(opt.gamma > 0.0 ? opt.gamma : 1.0 / static_cast<double>(dim));
+      svm->setTermCriteria(term);
+      cv::Mat ones(part.rows, 1, CV_32S, cv::Scalar(1));
+      if (!svm->train(part, cv::ml::ROW_SAMPLE, ones)) return fail("one-class SVM training failed");
+      SvmFunction f;
+      cv::Mat sv, alpha;
+      if (!extract(svm, f, sv, alpha)) return fail("unexpected SVM layout");
+      m->signs[k] = measured_sign(svm, part, f);
+      m->svm[k] = svm;
+    }
+    impl_ = std::move(m);
+    return true;
+  }
+  cv::Mat y(static_cast<int>(n), 1, CV_32S);
+  for (std::size_t i = 0; i < n; ++i) y.at<int>(static_cast<int>(i)) = labels[i] == 1 ? 1 : 0;
+  cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
+  svm->setType(cv::ml::SVM::C_SVC);
+  svm->setKernel(cv::ml::SVM::RBF);
+  svm->setTermCriteria(term);
+  cv::Ptr<cv::ml::TrainData> data = cv::ml::TrainData::create(all, cv::ml::ROW_SAMPLE, y);
+  bool ok = false;
+  if (opt.c > 0.0 && opt.gamma > 0.0) {
+    svm->setC(opt.c);
+    svm->setGamma(opt.gamma);
+    ok = svm->train(data);
+  } else {
+    // 5-fold cross-validation over OpenCV's default C and gamma grids (shuffled with the
+    // seeded RNG above, so the choice repeats).
+    ok = svm->trainAuto(data, 5);
+  }
+  if (!ok) return fail("SVM training failed");
+  SvmFunction f;
+  cv::Mat sv, alpha;
+  if (!extract(svm, f, sv, alpha)) return fail("unexpected SVM layout");
+  m->signs[0] = measured_sign(svm, all, f);
+  m->svm[0] = svm;
+  impl_ = std::move(m);
+  return true;
+}
+
+bool TrainedStairModel::write(const std::string& path, StairRule rule, double margin,
+                              std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (!impl_) return fail("no trained model to write");
+  const StairTrainOptions& opt = impl_->opt;
   cv::FileStorage fs(path, cv::FileStorage::WRITE);
   if (!fs.isOpened()) return fail(path + ": cannot write the model file");
   fs << "strider_stairs_model" << kModelVersion;
@@ -310,7 +388,7 @@ bool train_stair_classifier(const float* x, const int* labels, std::size_t n, st
   fs << "features"
      << to_string(opt.variant == StairVariant::kThesis ? StairFeatures::kThesisDepth
                                                        : StairFeatures::kGeometric);
-  fs << "rule" << to_string(opt.rule) << "margin" << opt.margin;
+  fs << "rule" << to_string(rule) << "margin" << margin;
   const StairVisionParams& pp = opt.pipeline;
   fs << "max_range_m" << static_cast<double>(pp.max_range_m);
   fs << "pipeline"
@@ -337,65 +415,32 @@ bool train_stair_classifier(const float* x, const int* labels, std::size_t n, st
     fs << "depth_merge_px" << pp.depth_merge_px;
   }
   fs << "}";
-  fs << "training_vectors" << static_cast<int>(n) << "training_stairs" << static_cast<int>(pos);
-
+  fs << "training_vectors" << static_cast<int>(impl_->vectors) << "training_stairs"
+     << static_cast<int>(impl_->stairs);
   if (opt.variant == StairVariant::kThesis) {
-    double signs[2] = {1.0, 1.0};
-    for (int m = 0; m < 2; ++m) {
-      const int want_label = m == 0 ? 1 : 0;
-      cv::Mat part;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (labels[i] == want_label) part.push_back(all.row(static_cast<int>(i)));
-      }
-      cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
-      svm->setType(cv::ml::SVM::ONE_CLASS);
-      svm->setKernel(cv::ml::SVM::RBF);
-      svm->setNu(opt.nu);
-      svm->setGamma(opt.gamma > 0.0 ? opt.gamma : 1.0 / static_cast<double>(dim));
-      svm->setTermCriteria(
-          cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 100000, 1e-6));
-      cv::Mat ones(part.rows, 1, CV_32S, cv::Scalar(1));
-      if (!svm->train(part, cv::ml::ROW_SAMPLE, ones)) return fail("one-class SVM training failed");
-      SvmFunction f;
-      cv::Mat sv, alpha;
-      if (!extract(svm, f, sv, alpha)) return fail("unexpected SVM layout");
-      signs[m] = measured_sign(svm, part, f);
-      fs << (m == 0 ? "positive" : "negative") << "{";
-      svm->write(fs);
+    for (int k = 0; k < 2; ++k) {
+      fs << (k == 0 ? "positive" : "negative") << "{";
+      impl_->svm[k]->write(fs);
       fs << "}";
     }
-    fs << "positive_sign" << signs[0] << "negative_sign" << signs[1];
+    fs << "positive_sign" << impl_->signs[0] << "negative_sign" << impl_->signs[1];
     return true;
   }
-  cv::Mat y(static_cast<int>(n), 1, CV_32S);
-  for (std::size_t i = 0; i < n; ++i) y.at<int>(static_cast<int>(i)) = labels[i] == 1 ? 1 : 0;
-  cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
-  svm->setType(cv::ml::SVM::C_SVC);
-  svm->setKernel(cv::ml::SVM::RBF);
-  svm->setTermCriteria(
-      cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 100000, 1e-6));
-  cv::Ptr<cv::ml::TrainData> data = cv::ml::TrainData::create(all, cv::ml::ROW_SAMPLE, y);
-  bool ok = false;
-  if (opt.c > 0.0 && opt.gamma > 0.0) {
-    svm->setC(opt.c);
-    svm->setGamma(opt.gamma);
-    ok = svm->train(data);
-  } else {
-    // 5-fold cross-validation over OpenCV's default C and gamma grids (shuffled with the
-    // seeded RNG above, so the choice repeats).
-    ok = svm->trainAuto(data, 5);
-  }
-  if (!ok) return fail("SVM training failed");
-  SvmFunction f;
-  cv::Mat sv, alpha;
-  if (!extract(svm, f, sv, alpha)) return fail("unexpected SVM layout");
   fs << "binary"
      << "{";
-  svm->write(fs);
+  impl_->svm[0]->write(fs);
   fs << "}";
-  fs << "positive_sign" << measured_sign(svm, all, f) << "negative_sign" << 1.0;
-  fs << "chosen_c" << svm->getC() << "chosen_gamma" << svm->getGamma();
+  fs << "positive_sign" << impl_->signs[0] << "negative_sign" << 1.0;
+  fs << "chosen_c" << impl_->svm[0]->getC() << "chosen_gamma" << impl_->svm[0]->getGamma();
   return true;
+}
+
+bool train_stair_classifier(const float* x, const int* labels, std::size_t n, std::size_t dim,
+                            const StairTrainOptions& opt, const std::string& path,
+                            std::string* error) {
+  TrainedStairModel model;
+  return model.train(x, labels, n, dim, opt, error) &&
+         model.write(path, opt.rule, opt.margin, error);
 }
 
 }  // namespace strider::perception

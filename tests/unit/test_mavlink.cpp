@@ -308,6 +308,20 @@ struct FlightController {
   }
 };
 
+// A driver on the simulated autopilot's link, once it has seen the autopilot's heartbeat.
+struct ConnectedImu {
+  explicit ConnectedImu(const MavlinkImuConfig& cfg = {}) : imu(cfg, fc.link, fc.clock) {}
+  [[nodiscard]] bool connect() {
+    if (!imu.init(arena)) return false;
+    fc.heartbeat();
+    imu.poll();
+    return imu.connected();
+  }
+  FlightController fc;
+  core::Arena arena{"t"};
+  MavlinkImu imu;
+};
+
 TEST(MavlinkImu, RequestsStreamsAfterTheAutopilotsHeartbeat) {
   FlightController fc;
   core::Arena arena("t");
@@ -345,12 +359,10 @@ TEST(MavlinkImu, RequestsStreamsAfterTheAutopilotsHeartbeat) {
 }
 
 TEST(MavlinkImu, SamplesMappedToHostTimeAndTheBestStreamKept) {
-  FlightController fc;
-  core::Arena arena("t");
-  MavlinkImu imu({}, fc.link, fc.clock);
-  ASSERT_TRUE(imu.init(arena));
-  fc.heartbeat();
-  imu.poll();
+  ConnectedImu t;
+  ASSERT_TRUE(t.connect());
+  FlightController& fc = t.fc;
+  MavlinkImu& imu = t.imu;
   // 12 samples at 200 Hz, each delivered 2 ms after it was taken, but sample 4 is held up for
   // 30 ms (the ones behind it then arrive in a burst). Every stamp must stay the capture time
   // plus the 2 ms floor: a late delivery does not drag the offset up (it may rise by the drift
@@ -386,12 +398,10 @@ TEST(MavlinkImu, SamplesMappedToHostTimeAndTheBestStreamKept) {
 // precede the sample's arrival, pull the minimum-offset filter 300 ms down, and stamp every
 // later sample 300 ms early (the robot then saw a fresh IMU as stale for good).
 TEST(MavlinkImu, APreemptionBeforeAReadDoesNotPullTheStampsEarly) {
-  FlightController fc;
-  core::Arena arena("t");
-  MavlinkImu imu({}, fc.link, fc.clock);
-  ASSERT_TRUE(imu.init(arena));
-  fc.heartbeat();
-  imu.poll();
+  ConnectedImu t;
+  ASSERT_TRUE(t.connect());
+  FlightController& fc = t.fc;
+  MavlinkImu& imu = t.imu;
   const core::TimeNs base = fc.clock.now();
   const auto usec = [&](core::TimeNs capture) {
     return 1'000'000 + static_cast<std::uint64_t>((capture - base) / core::kNsPerUs);
@@ -429,14 +439,12 @@ TEST(MavlinkImu, APreemptionBeforeAReadDoesNotPullTheStampsEarly) {
 }
 
 TEST(MavlinkImu, TimeBootMsWrapsAndScaledUnits) {
-  FlightController fc;
-  core::Arena arena("t");
   MavlinkImuConfig cfg;
   cfg.imu_request = kScaledImu;
-  MavlinkImu imu(cfg, fc.link, fc.clock);
-  ASSERT_TRUE(imu.init(arena));
-  fc.heartbeat();
-  imu.poll();
+  ConnectedImu t(cfg);
+  ASSERT_TRUE(t.connect());
+  FlightController& fc = t.fc;
+  MavlinkImu& imu = t.imu;
   std::vector<ImuSample> out(8);
   std::size_t n = 0;
   const std::uint32_t before_wrap = 0xFFFFFFFFU - 9;  // 49.7 days of uptime

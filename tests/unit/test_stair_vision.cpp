@@ -20,7 +20,6 @@
 #endif
 
 using namespace strider;
-using perception::CameraTilt;
 using perception::FeatureVector;
 using perception::ImageLine;
 using perception::StairVision;
@@ -561,6 +560,28 @@ TEST(StairClassifier, LoaderMatchesOpenCvAndTrainingRepeats) {
     ASSERT_TRUE(perception::train_stair_classifier(x.data(), y.data(), 200, dim, opt, b, &err))
         << err;
     EXPECT_EQ(slurp(a), slurp(b));  // training determinism
+
+    // The operating point is chosen after training: the same trained model written again
+    // with another margin differs from the first file in the margin line alone.
+    perception::TrainedStairModel trained;
+    ASSERT_TRUE(trained.train(x.data(), y.data(), 200, dim, opt, &err)) << err;
+    ASSERT_TRUE(trained.write(b, opt.rule, opt.margin, &err)) << err;
+    EXPECT_EQ(slurp(b), slurp(a));
+    ASSERT_TRUE(trained.write(b, opt.rule, 0.25, &err)) << err;
+    {
+      std::istringstream la(slurp(a)), lb(slurp(b));
+      std::string ra, rb;
+      std::vector<std::string> changed;
+      while (std::getline(la, ra) && std::getline(lb, rb)) {
+        if (ra != rb) changed.push_back(rb);
+      }
+      ASSERT_EQ(changed.size(), 1U);
+      EXPECT_EQ(changed[0].rfind("margin:", 0), 0U) << changed[0];
+      core::Arena arena("model");
+      perception::StairClassifier chosen;
+      ASSERT_TRUE(chosen.load(arena, b, &err)) << err;
+      EXPECT_DOUBLE_EQ(chosen.margin(), 0.25);
+    }
 
     core::Arena arena("model");
     perception::StairClassifier clf;

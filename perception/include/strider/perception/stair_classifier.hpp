@@ -9,6 +9,7 @@
 // into arena storage at init and the decision function is evaluated here, allocation-free.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "strider/core/arena.hpp"
@@ -99,8 +100,31 @@ struct StairTrainOptions {
 [[nodiscard]] const char* pipeline_difference(const StairVisionParams& a,
                                               const StairVisionParams& b, std::string* what);
 
-// Trains from n vectors of the variant's dimension (row-major) with labels 1 (stair) / 0 and
-// writes the model file. Deterministic for a given input and seed. false + message on error.
+// A trained model in memory (OpenCV's SVMs behind the pointer: they stay out of this header),
+// written with any rule and margin, so choosing the operating point does not train again.
+class TrainedStairModel {
+ public:
+  TrainedStairModel();
+  ~TrainedStairModel();
+  TrainedStairModel(TrainedStairModel&&) noexcept;
+  TrainedStairModel& operator=(TrainedStairModel&&) noexcept;
+  TrainedStairModel(const TrainedStairModel&) = delete;
+  TrainedStairModel& operator=(const TrainedStairModel&) = delete;
+
+  // From n vectors of the variant's dimension (row-major) with labels 1 (stair) / 0.
+  // Deterministic for a given input and seed. false + message on error.
+  [[nodiscard]] bool train(const float* x, const int* labels, std::size_t n, std::size_t dim,
+                           const StairTrainOptions& opt, std::string* error);
+  // The model file (MODEL.yml, StairClassifier::load reads it) with this rule and margin.
+  [[nodiscard]] bool write(const std::string& path, StairRule rule, double margin,
+                           std::string* error) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// train, then write with opt's rule and margin.
 [[nodiscard]] bool train_stair_classifier(const float* x, const int* labels, std::size_t n,
                                           std::size_t dim, const StairTrainOptions& opt,
                                           const std::string& path, std::string* error);
