@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 
 #include "strider/core/grid_line.hpp"
 
@@ -9,7 +10,11 @@ namespace strider::nav {
 
 namespace {
 constexpr std::uint8_t kNoInfo = kCostUnknown;  // obstacle layer: never seen
-constexpr float kFar = 1e20F;
+// No source within the cap: beyond every squared distance the tables hold, with room to add
+// a squared offset within the cap without overflow.
+constexpr std::int32_t kFarSq = 1 << 30;
+// Passes of the near-source search before a row goes to the lower envelope instead.
+constexpr int kNearPasses = 3;
 }  // namespace
 
 bool Costmap::init(core::Arena& arena, const CostmapParams& p) {
@@ -29,10 +34,11 @@ bool Costmap::init(core::Arena& arena, const CostmapParams& p) {
       !obstacle_.resize(n) || !semantic_.init(arena, n) || !semantic_.resize(n) ||
       !base_.init(arena, n) || !base_.resize(n) || !cost_.init(arena, n) || !cost_.resize(n) ||
       !dist_.init(arena, n) || !dist_.resize(n) || !d2_.init(arena, n) || !d2_.resize(n) ||
-      !line_d_.init(arena, line) || !line_d_.resize(line) || !line_z_.init(arena, line + 1) ||
-      !line_z_.resize(line + 1) || !line_v_.init(arena, line) || !line_v_.resize(line) ||
-      !col_.init(arena, line) || !col_.resize(line) || !row_.init(arena, line) ||
-      !row_.resize(line) || !cost_table_.init(arena, table) || !cost_table_.resize(table) ||
+      !line_d_.init(arena, line) || !line_d_.resize(line) || !line_f_.init(arena, line) ||
+      !line_f_.resize(line) || !line_s_.init(arena, line + 1) || !line_s_.resize(line + 1) ||
+      !line_v_.init(arena, line) || !line_v_.resize(line) || !col_.init(arena, line) ||
+      !col_.resize(line) || !row_.init(arena, line) || !row_.resize(line) ||
+      !cost_table_.init(arena, table) || !cost_table_.resize(table) ||
       !dist_table_.init(arena, table) || !dist_table_.resize(table) || !ray_stamp_.init(arena, n) ||
       !ray_stamp_.resize(n) || !mark_stamp_.init(arena, n) || !mark_stamp_.resize(n) ||
       !marks_.init(arena, n)) {
@@ -265,10 +271,13 @@ void Costmap::combine(const CellBox& b) {
     const std::uint8_t* __restrict o = obstacle_.data() + i0;
     const std::uint8_t* __restrict m = semantic_.data() + i0;
     std::uint8_t* __restrict out = base_.data() + i0;
+    // `|` and `&`, not `||` and `&&`: no branch per cell (half the cells of a cluttered map
+    // go each way), so the loop vectorises.
+    const bool may_be_unknown = !unknown_free;
     for (int k = 0; k < n; ++k) {
-      const bool lethal = m[k] == kSemanticLethal || o[k] == kCostLethal || s[k] == kCostLethal;
-      const bool unknown =
-          s[k] == kCostUnknown && o[k] != kCostFree && m[k] != kSemanticPassable && !unknown_free;
+      const bool lethal = (m[k] == kSemanticLethal) | (o[k] == kCostLethal) | (s[k] == kCostLethal);
+      const bool unknown = (s[k] == kCostUnknown) & (o[k] != kCostFree) &
+                           (m[k] != kSemanticPassable) & may_be_unknown;
       out[k] = lethal ? kCostLethal : (unknown ? kCostUnknown : kCostFree);
     }
   };
@@ -277,43 +286,88 @@ void Costmap::combine(const CellBox& b) {
   }
 }
 
-// Felzenszwalb-Huttenlocher lower envelope of parabolas; f holds kFar where there is no
-// source (such points add no parabola). d gets the squared distance, kFar when none.
-void Costmap::edt_1d(const float* f, int n, float* d) {
-  int* v = line_v_.data();
-  float* z = line_z_.data();
-  int k = -1;
-  for (int q = 0; q < n; ++q) {
-    if (f[q] >= kFar) continue;
-    const auto fq = f[q] + static_cast<float>(q) * static_cast<float>(q);
-    float s = 0.0F;
-    while (k >= 0) {
-      const int p = v[k];
-      s = (fq - (f[p] + static_cast<float>(p) * static_cast<float>(p))) /
-          (2.0F * static_cast<float>(q - p));
-      if (s > z[k]) break;
-      --k;
-    }
-    ++k;
-    v[k] = q;
-    z[k] = k == 0 ? -kFar : s;
-    z[k + 1] = kFar;
+// Felzenszwalb-Huttenlocher lower envelope of parabolas, in integers: the squared distances
+// are sums of squared integers, so each intersection test is a cross-multiplication instead
+// of a division (a long dependency chain per source on a cluttered row), and exact. f holds
+// kFarSq where there is no source (such points add no parabola); d gets the squared distance,
+// at most kFarSq.
+bool Costmap::edt_near(const std::int32_t* f, int n, std::int32_t* d) const {
+  // On a cluttered row every cell has a source a cell or two away: the offsets 1, 2, ... in
+  // turn, each a pass over the row (it vectorises), give the exact distances in a few passes.
+  // Before pass k, d holds the minimum over offsets below k, so a cell with d <= k^2 is final
+  // (any farther source adds at least k^2); a cell beyond the cap only needs passes up to it.
+  // A row where a quarter of the cells has no source within the passes' reach (its f above
+  // their last offset squared) seldom finishes in them: the envelope directly.
+  std::int32_t most = 0;
+  int near = 0;
+  for (int x = 0; x < n; ++x) {
+    d[x] = f[x];
+    most = std::max(most, f[x]);
+    near += f[x] <= kNearPasses * kNearPasses ? 1 : 0;
   }
-  if (k < 0) {
-    std::fill(d, d + n, kFar);
+  if (4 * near < 3 * n) return false;
+  const std::int32_t cap = cap_cells_;
+  for (std::int32_t k = 1; k <= cap && most > k * k; ++k) {
+    if (k > kNearPasses) return false;  // sparse: the envelope costs less
+    const std::int32_t k2 = k * k;
+    const int m = std::min(k, n);
+    for (int x = 0; x < m && x + k < n; ++x) d[x] = std::min(d[x], k2 + f[x + k]);
+    for (int x = k; x + k < n; ++x) {
+      const std::int32_t c = k2 + std::min(f[x - k], f[x + k]);
+      d[x] = std::min(d[x], c);
+    }
+    for (int x = std::max(k, n - k); x < n; ++x) d[x] = std::min(d[x], k2 + f[x - k]);
+    most = 0;
+    for (int x = 0; x < n; ++x) most = std::max(most, d[x]);
+  }
+  return true;
+}
+
+void Costmap::edt_1d(const std::int32_t* f, int n, std::int32_t* d) {
+  if (edt_near(f, n, d)) {
+    ++rows_near_;
     return;
   }
+  ++rows_envelope_;
+  int* v = line_v_.data();
+  std::int64_t* fv = line_f_.data();  // the envelope's f[v] + v^2
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (f[q] >= kFarSq) continue;
+    const std::int64_t fq = f[q] + static_cast<std::int64_t>(q) * q;
+    // Pop v[k] while the new parabola meets it at or left of where v[k] meets v[k - 1]
+    // ((fq - fv[k]) / (q - v[k]) <= (fv[k] - fv[k - 1]) / (v[k] - v[k - 1]), both
+    // denominators positive); the first one stays: its interval starts at minus infinity.
+    while (k >= 1 && (fq - fv[k]) * (v[k] - v[k - 1]) <= (fv[k] - fv[k - 1]) * (q - v[k])) --k;
+    ++k;
+    v[k] = q;
+    fv[k] = fq;
+  }
+  if (k < 0) {
+    std::fill(d, d + n, kFarSq);
+    return;
+  }
+  // Parabola e is no higher than e - 1 from the first q with fv[e] - fv[e - 1] <=
+  // 2 q (v[e] - v[e - 1]) on (two parabolas of the same shape differ by a linear function):
+  // that q once per parabola, by an exact integer ceiling, instead of a test per cell.
+  std::int64_t* start = line_s_.data();
+  for (int e = 1; e <= k; ++e) {
+    const std::int64_t num = fv[e] - fv[e - 1];
+    const auto den = 2 * static_cast<std::int64_t>(v[e] - v[e - 1]);
+    start[e] = num >= 0 ? (num + den - 1) / den : -(-num / den);
+  }
+  start[k + 1] = std::numeric_limits<std::int64_t>::max();
   int j = 0;
   for (int q = 0; q < n; ++q) {
-    while (z[j + 1] < static_cast<float>(q)) ++j;
-    const auto dq = static_cast<float>(q - v[j]);
-    d[q] = dq * dq + f[v[j]];
+    while (q >= start[j + 1]) ++j;
+    const std::int64_t dq = q - v[j];
+    d[q] = static_cast<std::int32_t>(std::min<std::int64_t>(dq * dq + f[v[j]], kFarSq));
   }
 }
 
 void Costmap::inflate(const CellBox& write, const CellBox& src) {
   const int w = src.x1 - src.x0, h = src.y1 - src.y0;
-  float* d = line_d_.data();
+  std::int32_t* d = line_d_.data();
   // Storage offsets of the region's columns and rows, once (the rolling map's modulo).
   std::size_t* col = col_.data();
   std::size_t* row = row_.data();
@@ -324,57 +378,69 @@ void Costmap::inflate(const CellBox& write, const CellBox& src) {
   // binary, so two sweeps over whole rows give it exactly (top down, then bottom up; the
   // first phase of Meijster's transform): each reads and writes rows, where walking a
   // column of a wide map touches one cache line per cell. Beyond the cap no distance
-  // through that cell can be within the cap: it is no source for the rows (kFar).
+  // through that cell can be within the cap: it is no source for the rows (kFarSq).
   const auto wz = static_cast<std::size_t>(w);
-  float* g = d2_.data();
-  constexpr float kNone = 1e9F;
+  std::int32_t* g = d2_.data();
+  constexpr std::int32_t kNone = 1 << 28;  // no lethal cell above (or below); no overflow
   // The region's columns sit side by side in storage unless a rolling map wraps inside it.
   const bool contiguous = col[w - 1] == col[0] + static_cast<std::size_t>(w - 1);
+  // No branch per cell (it mispredicts on a cluttered map), so the loops vectorise: the
+  // first row apart, no load under a condition.
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* b = base + row[y];
-    float* __restrict gr = g + static_cast<std::size_t>(y) * wz;
-    const float* __restrict gp = y > 0 ? gr - wz : nullptr;
-    if (contiguous) {
+    std::int32_t* __restrict gr = g + static_cast<std::size_t>(y) * wz;
+    const std::int32_t* __restrict gp = y > 0 ? gr - wz : nullptr;
+    if (contiguous && gp != nullptr) {
       const std::uint8_t* __restrict bc = b + col[0];
-      for (int x = 0; x < w; ++x) {
-        gr[x] = bc[x] == kCostLethal ? 0.0F : (gp != nullptr ? gp[x] + 1.0F : kNone);
+      for (int x = 0; x < w; ++x) gr[x] = bc[x] == kCostLethal ? 0 : gp[x] + 1;
+    } else if (contiguous) {
+      const std::uint8_t* __restrict bc = b + col[0];
+      for (int x = 0; x < w; ++x) gr[x] = bc[x] == kCostLethal ? 0 : kNone;
+    } else if (gp != nullptr) {
+      for (int x = 0; x < w; ++x) gr[x] = b[col[x]] == kCostLethal ? 0 : gp[x] + 1;
+    } else {
+      for (int x = 0; x < w; ++x) gr[x] = b[col[x]] == kCostLethal ? 0 : kNone;
+    }
+  }
+  // Bottom up, squared as each row is final (the row above reads the unsquared distances,
+  // kept in the line buffer the rows' pass uses later).
+  const std::int32_t cap = cap_cells_;
+  std::int32_t* __restrict below = d;
+  std::fill(below, below + w, kNone);
+  for (int y = h - 1; y >= 0; --y) {
+    std::int32_t* __restrict gr = g + static_cast<std::size_t>(y) * wz;
+    for (int x = 0; x < w; ++x) {
+      const std::int32_t v = std::min(gr[x], below[x] + 1);
+      const std::int32_t c = std::min(v, cap);
+      below[x] = v;
+      gr[x] = v > cap ? kFarSq : c * c;
+    }
+  }
+  // Rows, over the rows of the written region only. A squared distance is a table index
+  // up to the cap's, the entry past it beyond; a lethal cell is its own source (0: lethal,
+  // 0 m).
+  const auto beyond = static_cast<std::int32_t>(cost_table_.size() - 1);
+  const std::uint8_t* costs = cost_table_.data();
+  const float* dists = dist_table_.data();
+  for (int gy = write.y0; gy < write.y1; ++gy) {
+    edt_1d(&d2_[static_cast<std::size_t>(gy - src.y0) * wz], w, d);
+    const std::size_t r = row[gy - src.y0];
+    const auto cell = [&](std::size_t i, std::int32_t q) {
+      const auto k = static_cast<std::size_t>(std::min(q, beyond));
+      const std::uint8_t c = costs[k];
+      const std::uint8_t unknown = c >= kCostInscribed ? kCostInscribed : kCostUnknown;
+      dist_[i] = dists[k];
+      cost_[i] = base_[i] == kCostUnknown ? unknown : c;
+    };
+    if (contiguous) {
+      const std::size_t i0 = col[0] + r - static_cast<std::size_t>(src.x0);
+      for (int gx = write.x0; gx < write.x1; ++gx) {
+        cell(i0 + static_cast<std::size_t>(gx), d[gx - src.x0]);
       }
     } else {
-      for (int x = 0; x < w; ++x) {
-        gr[x] = b[col[x]] == kCostLethal ? 0.0F : (gp != nullptr ? gp[x] + 1.0F : kNone);
+      for (int gx = write.x0; gx < write.x1; ++gx) {
+        cell(col[gx - src.x0] + r, d[gx - src.x0]);
       }
-    }
-  }
-  const auto cap_f = static_cast<float>(cap_cells_);
-  for (int y = h - 1; y >= 0; --y) {
-    float* __restrict gr = g + static_cast<std::size_t>(y) * wz;
-    const float* __restrict gn = y + 1 < h ? gr + wz : nullptr;
-    for (int x = 0; x < w; ++x) {
-      const float v = gn != nullptr ? std::min(gr[x], gn[x] + 1.0F) : gr[x];
-      gr[x] = v;
-    }
-  }
-  // Squared, in place.
-  for (std::size_t i = 0; i < wz * static_cast<std::size_t>(h); ++i) {
-    g[i] = g[i] > cap_f ? kFar : g[i] * g[i];
-  }
-  // Rows, over the rows of the written region only.
-  const float cap2 = static_cast<float>(cap_cells_) * static_cast<float>(cap_cells_);
-  const std::size_t beyond = cost_table_.size() - 1;  // the tables' entry past the cap
-  for (int gy = write.y0; gy < write.y1; ++gy) {
-    const float* line = &d2_[static_cast<std::size_t>(gy - src.y0) * w];
-    edt_1d(line, w, d);
-    const std::size_t r = row[gy - src.y0];
-    for (int gx = write.x0; gx < write.x1; ++gx) {
-      // Squared distances are sums of squared integers, exact in float: a table index. A
-      // lethal cell is its own source (0: lethal, 0 m).
-      const float q = d[gx - src.x0];
-      const std::size_t k = q <= cap2 ? static_cast<std::size_t>(q) : beyond;
-      const std::size_t i = col[gx - src.x0] + r;
-      std::uint8_t c = cost_table_[k];
-      dist_[i] = dist_table_[k];
-      if (base_[i] == kCostUnknown) c = c >= kCostInscribed ? kCostInscribed : kCostUnknown;
-      cost_[i] = c;
     }
   }
   cells_inflated_ += static_cast<std::uint64_t>(write.x1 - write.x0) *

@@ -79,7 +79,19 @@ double bench_plan(std::vector<double>& out) {
           office_wall(map.world_x(i), map.world_y(j), rng) ? nav::kCostLethal : nav::kCostFree);
     }
   }
-  (void)map.update_all();
+  // The office map's full inflation too: walls and open rooms, where the random map of the
+  // inflate_2000 figure is clutter everywhere (the two take different row paths).
+  std::vector<double> office_ms;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = Clock::now();
+    (void)map.update_all();
+    office_ms.push_back(ms_since(t0));
+  }
+  std::printf(
+      "plan: full inflation of the office map median %.2f ms (rows: %llu near, %llu "
+      "envelope)\n",
+      stats(office_ms).median, static_cast<unsigned long long>(map.rows_near()),
+      static_cast<unsigned long long>(map.rows_envelope()));
   nav::GlobalPlanner planner;
   nav::PlannerParams pp;
   pp.time_budget_s = 0.0;
@@ -196,6 +208,9 @@ double bench_full(std::vector<double>& out) {
     (void)map.update_all();
     out.push_back(ms_since(t0));
   }
+  std::printf("full: rows %llu near, %llu envelope\n",
+              static_cast<unsigned long long>(map.rows_near()),
+              static_cast<unsigned long long>(map.rows_envelope()));
   return 0;
 }
 

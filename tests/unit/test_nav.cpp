@@ -109,6 +109,29 @@ TEST(Costmap, InflationMatchesBruteForceAndIncrementalEqualsFull) {
   }
 }
 
+// From scattered obstacles to a map mostly lethal: the rows the near-source passes finish, the
+// rows they give up on and the rows sent to the lower envelope at once, all exact.
+TEST(Costmap, InflationIsExactAtEveryClutter) {
+  std::mt19937 rng(11);
+  std::uint64_t near = 0, envelope = 0;
+  for (const double density : {0.02, 0.2, 0.5, 0.7, 0.9}) {
+    core::Arena arena("t");
+    Costmap m;
+    ASSERT_TRUE(m.init(arena, small_params(60)));
+    std::bernoulli_distribution lethal(density);
+    for (int y = 0; y < 60; ++y) {
+      for (int x = 0; x < 60; ++x) m.set_static(x, y, lethal(rng) ? kCostLethal : kCostFree);
+    }
+    (void)m.update_all();
+    SCOPED_TRACE(density);
+    expect_matches_brute_force(m);
+    near += m.rows_near();
+    envelope += m.rows_envelope();
+  }
+  EXPECT_GT(near, 0U);
+  EXPECT_GT(envelope, 0U);
+}
+
 TEST(Costmap, UnknownStaysUnknownUnlessInscribed) {
   core::Arena arena("t");
   Costmap m;

@@ -179,6 +179,10 @@ class Costmap {
 
   [[nodiscard]] std::uint64_t updates() const { return updates_; }
   [[nodiscard]] std::uint64_t cells_inflated() const { return cells_inflated_; }
+  // Rows of the distance transform finished by the near-source passes (a cluttered row) and
+  // by the lower envelope (docs/navigation.md, "Inflation").
+  [[nodiscard]] std::uint64_t rows_near() const { return rows_near_; }
+  [[nodiscard]] std::uint64_t rows_envelope() const { return rows_envelope_; }
 
  private:
   static int mod(int a, int n) {
@@ -190,7 +194,8 @@ class Costmap {
   void forget(int gx, int gy);
   void combine(const CellBox& b);
   void inflate(const CellBox& write, const CellBox& sources);
-  void edt_1d(const float* f, int n, float* d);
+  void edt_1d(const std::int32_t* f, int n, std::int32_t* d);
+  [[nodiscard]] bool edt_near(const std::int32_t* f, int n, std::int32_t* d) const;  // rows_near_
   void clear_cells(int sx, int sy, int ex, int ey);  // the ray without its end cell
   void clear_cell(std::size_t i, int gx, int gy) {
     std::uint8_t& c = obstacle_[i];
@@ -208,9 +213,10 @@ class Costmap {
   core::FixedVector<std::uint8_t> base_;  // combined layers before inflation
   core::FixedVector<std::uint8_t> cost_;
   core::FixedVector<float> dist_;
-  core::FixedVector<float> d2_;      // squared cell distance scratch over the EDT region
-  core::FixedVector<float> line_d_;  // 1D EDT scratch
-  core::FixedVector<float> line_z_;
+  core::FixedVector<std::int32_t> d2_;      // squared cell distance scratch over the EDT region
+  core::FixedVector<std::int32_t> line_d_;  // 1D EDT scratch
+  core::FixedVector<std::int64_t> line_f_;  // the envelope's f[v] + v^2
+  core::FixedVector<std::int64_t> line_s_;  // and where each parabola's interval starts
   core::FixedVector<int> line_v_;
   core::FixedVector<std::size_t> col_;          // storage offsets of the EDT region's columns
   core::FixedVector<std::size_t> row_;          // and rows (relative to its first)
@@ -231,6 +237,7 @@ class Costmap {
   CellBox dirty_{};
   std::uint64_t updates_ = 0;
   std::uint64_t cells_inflated_ = 0;
+  std::uint64_t rows_near_ = 0, rows_envelope_ = 0;
 };
 
 }  // namespace strider::nav
