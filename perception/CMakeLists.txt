@@ -7,8 +7,9 @@ strider_module(perception
   PUBLIC_DEPS strider::hal
   PRIVATE_DEPS opencv_core opencv_ml  # the stair SVMs: trained and read at init only
                Eigen3::Eigen)         # the pose graph's sparse solver
-# Touch every pixel of every RGB-D frame / every registered point.
+# Touch every pixel of every RGB-D frame / every registered point. -fno-trapping-math as in
+# nav/: nothing reads the floating-point exception flags, and GCC then vectorises a select.
 set_source_files_properties(src/depth_summary.cpp src/stream_map.cpp src/rolling_grid.cpp
   src/scan_projector.cpp src/plane_fit.cpp src/structure_detector.cpp src/structure_map.cpp
   src/occupancy_map.cpp src/stair_vision.cpp
-  src/slam_grid.cpp src/scan_matcher.cpp src/slam2d.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")
+  src/slam_grid.cpp src/scan_matcher.cpp src/slam2d.cpp PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3;-fno-trapping-math>")

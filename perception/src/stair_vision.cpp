@@ -200,6 +200,25 @@ void StairVision::dilate() {
   }
 }
 
+namespace {
+
+// One row of the 3 x 3 Sobel pair and its L1 magnitude from the padded rows above (a), at (b)
+// and below (c). GCC takes __restrict from parameters, not from locals: with these it
+// vectorises the row (with locals it gave up on more than ten run-time alias checks).
+void sobel_row(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b,
+               const std::uint8_t* __restrict c, std::int16_t* __restrict gx,
+               std::int16_t* __restrict gy, std::int16_t* __restrict m, std::size_t w) {
+  for (std::size_t x = 0; x < w; ++x) {
+    const int sx = (a[x + 2] + 2 * b[x + 2] + c[x + 2]) - (a[x] + 2 * b[x] + c[x]);
+    const int sy = (c[x] + 2 * c[x + 1] + c[x + 2]) - (a[x] + 2 * a[x + 1] + a[x + 2]);
+    gx[x] = static_cast<std::int16_t>(sx);
+    gy[x] = static_cast<std::int16_t>(sy);
+    m[x] = static_cast<std::int16_t>(std::abs(sx) + std::abs(sy));
+  }
+}
+
+}  // namespace
+
 void StairVision::canny() {
   // Sobel 3 x 3 on a replicated border, L1 magnitude, non-maximum suppression along the
   // gradient's sector (the tan 22.5° test in 15-bit fixed point) and hysteresis from the
@@ -219,19 +238,9 @@ void StairVision::canny() {
   std::int16_t* mag = mag_.data();
   std::memset(mag, 0, mag_.size() * sizeof(std::int16_t));
   for (std::size_t y = 0; y < h; ++y) {
-    const std::uint8_t* __restrict a = pd + y * pw;
-    const std::uint8_t* __restrict b = a + pw;
-    const std::uint8_t* __restrict c = b + pw;
-    std::int16_t* __restrict gx = dx_.data() + y * w;
-    std::int16_t* __restrict gy = dy_.data() + y * w;
-    std::int16_t* __restrict m = mag + (y + 1) * pw + 1;
-    for (std::size_t x = 0; x < w; ++x) {
-      const int sx = (a[x + 2] + 2 * b[x + 2] + c[x + 2]) - (a[x] + 2 * b[x] + c[x]);
-      const int sy = (c[x] + 2 * c[x + 1] + c[x + 2]) - (a[x] + 2 * a[x + 1] + a[x + 2]);
-      gx[x] = static_cast<std::int16_t>(sx);
-      gy[x] = static_cast<std::int16_t>(sy);
-      m[x] = static_cast<std::int16_t>(std::abs(sx) + std::abs(sy));
-    }
+    const std::uint8_t* a = pd + y * pw;
+    sobel_row(a, a + pw, a + 2 * pw, dx_.data() + y * w, dy_.data() + y * w, mag + (y + 1) * pw + 1,
+              w);
   }
 
   constexpr int kShift = 15;
