@@ -1,6 +1,7 @@
 #include "strider/perception/stair_vision.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -392,9 +393,23 @@ void StairVision::hough_on(const std::uint8_t* e, core::FixedVector<ImageLine>& 
   std::memset(accum_.data(), 0, accum_.size() * sizeof(std::int32_t));
   std::uint8_t* mask = mask_.data();
   const std::size_t px = static_cast<std::size_t>(w_) * h_;
-  for (std::size_t i = 0; i < px; ++i) {
-    mask[i] = e[i] != 0 ? 1 : 0;
-    if (e[i] != 0) (void)points_.push_back(static_cast<std::uint32_t>(i));
+  // The mask in a loop of its own (it vectorises); the edge points, in order, from it eight
+  // pixels at a time: an edge map is mostly empty, and a test per pixel mispredicts on the
+  // rest.
+  for (std::size_t i = 0; i < px; ++i) mask[i] = e[i] != 0 ? 1 : 0;
+  static_assert(std::endian::native == std::endian::little, "the lowest byte first");
+  std::size_t i = 0;
+  for (; i + 8 <= px; i += 8) {
+    std::uint64_t word = 0;
+    std::memcpy(&word, mask + i, sizeof word);
+    while (word != 0) {
+      const auto b = static_cast<std::size_t>(std::countr_zero(word)) / 8;
+      (void)points_.push_back(static_cast<std::uint32_t>(i + b));
+      word &= word - 1;  // the byte's one set bit (a mask byte is 0 or 1)
+    }
+  }
+  for (; i < px; ++i) {
+    if (mask[i] != 0) (void)points_.push_back(static_cast<std::uint32_t>(i));
   }
   rng_.reseed(p_.seed);
   const int half_rho = static_cast<int>(num_rho_ - 1) / 2;
