@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "strider/app/config.hpp"
+#include "strider/core/geometry.hpp"
 
 namespace strider::app {
 
@@ -30,12 +31,6 @@ std::uint32_t hash(std::uint64_t a, std::uint64_t b) {
   x *= 0xBF58476D1CE4E5B9ULL;
   x ^= x >> 29;
   return static_cast<std::uint32_t>(x);
-}
-
-double wrap(double a) {
-  while (a > kPi) a -= 2 * kPi;
-  while (a < -kPi) a += 2 * kPi;
-  return a;
 }
 
 // Picks from weights (summing to 1) with u in [0, 1).
@@ -392,7 +387,7 @@ bool write_stair_dataset(const DatasetOptions& opt, const hal::CameraIntrinsics&
         // least 100 px wide) from within 45° of its axis; anything less is ambiguous and not
         // emitted either way.
         if (vis.steps < 3 || vis.x1 - vis.x0 < StairScene::kMinStairWidthPx || !has_axis ||
-            std::fabs(wrap(yaw - axis)) > 45.0 * kDeg) {
+            std::fabs(core::wrap_angle(yaw - axis)) > 45.0 * kDeg) {
           continue;
         }
         label.stair = true;

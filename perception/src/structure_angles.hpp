@@ -7,11 +7,11 @@ namespace strider::perception::detail {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
-// Into (-pi, pi].
+// Into (-pi, pi]; NaN for a non-finite angle (core::wrap_angle says why not a loop).
 inline double wrap_pi(double a) {
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a <= -kPi) a += 2.0 * kPi;
-  return a;
+  if (a > -kPi && a <= kPi) return a;
+  const double r = std::remainder(a, 2.0 * kPi);
+  return r <= -kPi ? r + 2.0 * kPi : r;
 }
 
 // |a - b| for directions modulo pi (doors have no front or back).

@@ -46,6 +46,11 @@ TEST(CarmenFuzzReplay, HostileLogsAreRefusedOrSurvived) {
       flaser(1.2, 0, 0, 0, ranges(361, "inf"), 361));
   run(flaser(1.0, 0, 0, 0, ranges(361, "0"), 361) + flaser(1.2, 0, 0, 0, ranges(361, "-5"), 361));
   run(flaser(1.0, 1e300, -1e300, 1e300, ranges(5, "1e30"), 5));
+  // A finite but huge heading after a sane one (libFuzzer found it): the odometry step wraps
+  // the difference of the two, which a loop of 2 pi steps never finished.
+  run(flaser(1.0, 0, 0, 0, ranges(181, "2"), 181) + "FLASER 181" + ranges(181, "2") +
+      " 0 0 0 0 0 1e300 1.2 h 1.2\n" + "FLASER 181" + ranges(181, "2") +
+      " 0 0 0 0 0 -1e300 1.4 h 1.4\n");
   run("FLASER 2 1 2 0 0 0 0 0 0 1e308 h 1\nFLASER 2 1 2 0 0 0 0 0 0 -1e308 h 1\n");
   run("ROBOTLASER1 0 -1e300 3 1e300 80 0 0 3 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 1 h 1\n");
   run("FLASER 8192" + ranges(8192, "2") + " 0 0 0 0 0 0 1 h 1\n");

@@ -1,4 +1,4 @@
-strider_test(strider_unit_core SOURCES test_containers.cpp test_arena.cpp
+strider_test(strider_unit_core SOURCES test_containers.cpp test_arena.cpp test_geometry.cpp
   LIBS strider::core Threads::Threads LABELS unit)
 strider_test(strider_unit_scheduler SOURCES test_scheduler.cpp
   LIBS strider::tools strider::hal_sim strider::hal_linux LABELS unit)

@@ -58,12 +58,13 @@ struct Pose3 {
   }
 };
 
-// An angle wrapped into [-pi, pi].
+// An angle wrapped into [-pi, pi]; NaN for a non-finite one. A loop of 2 pi steps would never
+// finish on a huge finite angle (1e300 - 2 pi == 1e300: a fuzzed odometry heading did that);
+// the remainder is exact, and equals the one step the usual case needs.
 inline double wrap_angle(double a) {
   constexpr double kPi = 3.14159265358979323846;
-  while (a > kPi) a -= 2.0 * kPi;
-  while (a < -kPi) a += 2.0 * kPi;
-  return a;
+  if (a >= -kPi && a <= kPi) return a;
+  return std::remainder(a, 2.0 * kPi);
 }
 
 // Planar robot pose in the world frame.
