@@ -89,7 +89,8 @@ const Json& array(const Json& v, const std::string& where) {
 std::vector<Detection> detections(const Json& list, const char* size_key,
                                   const std::string& where) {
   std::vector<Detection> out;
-  for (std::size_t i = 0; i < array(list, where).size(); ++i) {
+  const std::size_t n = array(list, where).size();
+  for (std::size_t i = 0; i < n; ++i) {
     const std::string at = where + "[" + std::to_string(i) + "]";
     const Json& d = list[i];
     if (!d.is_object()) throw std::runtime_error(at + " is not an object");

@@ -286,11 +286,6 @@ void Costmap::combine(const CellBox& b) {
   }
 }
 
-// Felzenszwalb-Huttenlocher lower envelope of parabolas, in integers: the squared distances
-// are sums of squared integers, so each intersection test is a cross-multiplication instead
-// of a division (a long dependency chain per source on a cluttered row), and exact. f holds
-// kFarSq where there is no source (such points add no parabola); d gets the squared distance,
-// at most kFarSq.
 bool Costmap::edt_near(const std::int32_t* f, int n, std::int32_t* d) const {
   // On a cluttered row every cell has a source a cell or two away: the offsets 1, 2, ... in
   // turn, each a pass over the row (it vectorises), give the exact distances in a few passes.
@@ -323,6 +318,11 @@ bool Costmap::edt_near(const std::int32_t* f, int n, std::int32_t* d) const {
   return true;
 }
 
+// A row's squared distances: the near-source passes where the row is cluttered, else the
+// Felzenszwalb-Huttenlocher lower envelope of parabolas, in integers: the squared distances
+// are sums of squared integers, so each intersection test is a cross-multiplication instead
+// of a division, and exact. f holds kFarSq where there is no source (such points add no
+// parabola); d gets the squared distance, at most kFarSq.
 void Costmap::edt_1d(const std::int32_t* f, int n, std::int32_t* d) {
   if (edt_near(f, n, d)) {
     ++rows_near_;
