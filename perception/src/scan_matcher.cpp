@@ -25,7 +25,7 @@ Sample bicubic(const GridView& g, const float* prob, double u, double v) {
   const double fu = std::floor(u), fv = std::floor(v);
   const int ix = static_cast<int>(fu), iy = static_cast<int>(fv);
   const double tx = u - fu, ty = v - fv;
-  double fr[4], dr[4];
+  double p[4][4];
   if (ix >= 1 && iy >= 1 && ix + 2 < g.width && iy + 2 < g.height) {
     // Inside the grid (nearly every point): the 4 x 4 patch straight from its rows, without a
     // bounds test per cell.
@@ -33,17 +33,15 @@ Sample bicubic(const GridView& g, const float* prob, double u, double v) {
     const std::uint8_t* row =
         g.cells + static_cast<std::size_t>(iy - 1) * stride + static_cast<std::size_t>(ix - 1);
     for (int r = 0; r < 4; ++r, row += stride) {
-      const double p[4] = {prob[row[0]], prob[row[1]], prob[row[2]], prob[row[3]]};
-      hermite(p, tx, fr[r], dr[r]);
+      for (int k = 0; k < 4; ++k) p[r][k] = prob[row[k]];
     }
   } else {
     for (int r = 0; r < 4; ++r) {
-      const int y = iy - 1 + r;
-      const double p[4] = {prob[g.at(ix - 1, y)], prob[g.at(ix, y)], prob[g.at(ix + 1, y)],
-                           prob[g.at(ix + 2, y)]};
-      hermite(p, tx, fr[r], dr[r]);
+      for (int k = 0; k < 4; ++k) p[r][k] = prob[g.at(ix - 1 + k, iy - 1 + r)];
     }
   }
+  double fr[4], dr[4];
+  for (int r = 0; r < 4; ++r) hermite(p[r], tx, fr[r], dr[r]);
   Sample s{};
   double unused = 0.0;
   hermite(fr, ty, s.f, s.dfy);

@@ -3,14 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "strider/core/geometry.hpp"
+
 namespace strider::perception::detail {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
-// Into (-pi, pi]; NaN for a non-finite angle (core::wrap_angle says why not a loop).
+// Into (-pi, pi]: core::wrap_angle's [-pi, pi] with -pi taken to pi.
 inline double wrap_pi(double a) {
-  if (a > -kPi && a <= kPi) return a;
-  const double r = std::remainder(a, 2.0 * kPi);
+  const double r = core::wrap_angle(a);
   return r <= -kPi ? r + 2.0 * kPi : r;
 }
 
