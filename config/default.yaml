@@ -67,7 +67,7 @@ perception:
     merge_radius: 0.6           # m: a detection this close to a known door is that door
     max_doors: 128              # world-frame list capacity
     max_stairs: 32
-  stair_vision:                 # RGB-D stair detection on every camera frame (docs/perception.md)
+  stair_vision:                 # RGB-D stair detection on camera frames as the robot moves (docs/perception.md)
     enabled: true
     model: models/stairs_geometric.yml   # relative to this file; models/stairs_thesis.yml: the thesis'
     dilate_kernel: [20, 10]     # px, elliptical
@@ -96,6 +96,10 @@ perception:
       merge_px: 10              # a depth line this close to a parallel image line is that line
     ring_frames: 4              # camera -> detector FIFO; frames beyond it are dropped, counted
     confirm_frames: 3           # a flight only the camera saw counts after this many detections
+    min_motion:                 # a frame is looked at once the camera moved this much since the last one
+      translation: 0.05         # m (as the spinning lidar's sweeps: about 6 frames/s at 0.3 m/s)
+      rotation_deg: 2.0
+      refresh: 1.0              # s: or this long after it, standing (0: motion alone)
   localization:                 # the robot's pose (docs/localization.md)
     source: slam                # slam (horizontal lidar + wheel/gyro odometry) | odometry | simulator
     resolution: 0.05            # m per submap cell

@@ -262,6 +262,13 @@ void read_stair_vision(Reader& r, const std::string& file, StairVisionConfig& c)
   }
   c.margin = r.number_or("margin", 0.0, -100.0, 100.0);
   c.confirm_frames = static_cast<std::uint32_t>(r.integer("confirm_frames", 1, 1000));
+  {
+    Reader m = r.child("min_motion");
+    c.min_motion.translation = m.number("translation", 0.0, 10.0);
+    c.min_motion.rotation = m.number("rotation_deg", 0.0, 180.0) * M_PI / 180.0;
+    c.refresh_s = m.number("refresh", 0.0, 3600.0);
+    m.finish();
+  }
   r.finish();
 }
 

@@ -387,6 +387,7 @@ void write_stream(JsonWriter& j, const Parts& p) {
     j.field("memory_bytes", static_cast<std::uint64_t>(t.vision.bytes()));
     j.field("frames_queued", p.stair_ring.pushed());
     j.field("frames_dropped", p.stair_ring.dropped());
+    j.field("frames_standing", p.camera_task.still_frames);  // the camera had not moved
     j.field("frames", t.frames);
     j.field("stair_frames", t.stair_frames);
     j.field("no_pose", t.no_pose);

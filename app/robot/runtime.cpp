@@ -215,6 +215,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
       }
       if (sv.rule_set) p.stair_task.classifier.set_rule(sv.rule, sv.margin);
       p.camera_task.stairs = &p.stair_ring;
+      p.camera_task.stair_gate.configure(sv.min_motion, core::from_seconds(sv.refresh_s));
       p.stair_task.ring = &p.stair_ring;
       p.chunk_task.pipeline.set_camera_stairs(&p.stair_task.detections);
       p.perception_out.camera_confirm_frames = sv.confirm_frames;

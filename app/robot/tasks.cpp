@@ -235,13 +235,20 @@ void CameraTask::run(core::TimeNs /*now*/) {
                                 : std::span<std::uint16_t>{depth.data(), depth.size()};
   if (!camera->read_frame(frame).is_ok()) return;
   ++frames;
+  bool queue = slot != nullptr;
   if (stairs != nullptr) {
     if (slot != nullptr) {
       slot->stamp = frame.color_stamp;
       slot->sequence = frame.sequence;
       // The pose history belongs to this thread: the camera pose travels with the frame.
       slot->has_pose = history != nullptr && history->size() > 0;
-      if (slot->has_pose) slot->camera = history->at(frame.color_stamp).to_pose3().compose(mount);
+      if (slot->has_pose) {
+        slot->camera = history->at(frame.color_stamp).to_pose3().compose(mount);
+        if (!stair_gate.accept(slot->camera, frame.color_stamp)) {
+          queue = false;  // the slot stays free for the next frame
+          ++still_frames;
+        }
+      }
     } else {
       stairs->drop();
     }
@@ -252,7 +259,7 @@ void CameraTask::run(core::TimeNs /*now*/) {
     const core::Pose3 cam = history->at(frame.depth_stamp).to_pose3().compose(mount);
     feed->push_depth(frame, camera->intrinsics(), cam, depth_stride, max_range);
   }
-  if (slot != nullptr) stairs->commit();  // after this task's last look at it
+  if (queue) stairs->commit();  // after this task's last look at it
 }
 
 void HealthTask::run(core::TimeNs now) {

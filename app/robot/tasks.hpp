@@ -221,6 +221,10 @@ struct CameraTask {
   std::uint64_t frames = 0;
   core::TimeNs last_stamp = -1;
   StairFrameRing* stairs = nullptr;  // the stair detector's FIFO: frames are read into it
+  // Frames from where the last queued one was seen are not queued (the detector would find
+  // the same flight in the same pixels again): counted, not dropped for want of room.
+  perception::ViewGate stair_gate;
+  std::uint64_t still_frames = 0;
 
   [[nodiscard]] bool init(core::Arena& arena, hal::RgbdCamera& device);
   void run(core::TimeNs now);

@@ -35,17 +35,21 @@ void OccupancyMapper::reset() {
   std::fill(prob_.data(), prob_.data() + n, -1.0F);
   std::fill(ternary_.data(), ternary_.data() + n, kMapUnknown);
   dirty_ = {0, 0, p_.nx, p_.ny};
+  sweep_box_ = {};
 }
 
-void OccupancyMapper::grow(int i, int j) {
-  if (dirty_.empty()) {
-    dirty_ = {i, j, i + 1, j + 1};
-    return;
-  }
-  dirty_.x0 = std::min(dirty_.x0, i);
-  dirty_.y0 = std::min(dirty_.y0, j);
-  dirty_.x1 = std::max(dirty_.x1, i + 1);
-  dirty_.y1 = std::max(dirty_.y1, j + 1);
+namespace {
+
+OccupancyMapper::Box merged(const OccupancyMapper::Box& a, const OccupancyMapper::Box& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+}
+
+}  // namespace
+
+void OccupancyMapper::grow(int x0, int y0, int x1, int y1) {
+  sweep_box_ = merged(sweep_box_, Box{x0, y0, x1, y1});
 }
 
 void OccupancyMapper::begin_sweep(double ox, double oy, double oz) {
@@ -67,11 +71,10 @@ void OccupancyMapper::bump(std::size_t c, bool hit) {
   }
   ++visit_[c];
   if (hit) ++occ_[c];
-  const auto nx = static_cast<std::size_t>(p_.nx);
-  grow(static_cast<int>(c % nx), static_cast<int>(c / nx));
 }
 
-void OccupancyMapper::visit(std::size_t c, bool hit) {
+// Inlined: the ray casts' inner loop is this per cell.
+[[gnu::always_inline]] inline void OccupancyMapper::visit(std::size_t c, bool hit) {
   if (!p_.local_counters) {
     bump(c, hit);
     return;
@@ -107,11 +110,14 @@ void OccupancyMapper::cast(int ex, int ey, bool hit, bool count_end) {
       }
     }
     if (count_end) visit(end, hit);
+    // The line's cells lie in its ends' box: the dirty region grows once per ray, not per cell.
+    grow(std::min(sx_, ex), std::min(sy_, ey), std::max(sx_, ex) + 1, std::max(sy_, ey) + 1);
     return;
   }
   // A ray leaving the map: only its cells on the map count.
   core::trace_grid_line(x, y, ex, ey, [&](int cx, int cy, bool end) {
     if (!inside(cx, cy)) return;
+    grow(cx, cy, cx + 1, cy + 1);
     if (!end) {
       visit(idx(cx, cy), false);
     } else if (count_end) {
@@ -132,7 +138,11 @@ void OccupancyMapper::add(const MapPoint& pt) {
   const double oy = p_.origin_y + (sy_ + 0.5) * p_.resolution;
   double x = pt.x, y = pt.y;
   bool count_end = true;
-  const double d = std::hypot(x - ox, y - oy);
+  // hypot (a libm call, a fifth of the cost of a short ray) only near or past the cut; well
+  // inside it the squared length decides the same.
+  const double dx = x - ox, dy = y - oy;
+  const double r2 = p_.max_range * p_.max_range;
+  const double d = dx * dx + dy * dy < r2 * (1.0 - 1e-9) ? 0.0 : std::hypot(dx, dy);
   if (d > p_.max_range) {  // cut: the far end is not evidence at this range
     x = ox + (x - ox) * p_.max_range / d;
     y = oy + (y - oy) * p_.max_range / d;
@@ -148,6 +158,7 @@ void OccupancyMapper::add(const MapPoint& pt) {
       if (hit && end_hit_[c] == 0) {  // an obstacle point where a floor point ended before
         end_hit_[c] = 1;
         visit(c, true);
+        grow(ex, ey, ex + 1, ey + 1);
       }
       return;
     }
@@ -169,6 +180,8 @@ void OccupancyMapper::end_sweep() {
     }
     touched_.clear();
   }
+  dirty_ = merged(dirty_, sweep_box_);
+  sweep_box_ = {};
   ++sweeps_;
 }
 
@@ -216,7 +229,8 @@ bool OccupancyMapper::correct_keyframes(const KeyframePose* poses, std::size_t n
 }
 
 OccupancyMapper::Box OccupancyMapper::compute(bool everything) {
-  Box b = everything ? Box{0, 0, p_.nx, p_.ny} : dirty_;
+  // A sweep still open counts too: without local counters its cells changed already.
+  Box b = everything ? Box{0, 0, p_.nx, p_.ny} : merged(dirty_, sweep_box_);
   dirty_ = {};
   if (b.empty()) return b;
   // Smoothing and the edge operators read up to three cells around a changed counter.
@@ -224,35 +238,66 @@ OccupancyMapper::Box OccupancyMapper::compute(bool everything) {
        std::min(p_.ny, b.y1 + 3)};
   const std::uint32_t need =
       p_.use_visit_threshold ? std::max<std::uint32_t>(1, p_.visit_threshold) : 1;
+  // The ternary value of cell c from its (smoothed) counters sv and so.
+  auto decide = [&](std::size_t c, std::uint32_t sv, std::uint32_t so) {
+    const float pr = visit_[c] > 0 && sv > 0
+                         ? static_cast<float>(static_cast<double>(so) / static_cast<double>(sv))
+                         : -1.0F;
+    prob_[c] = pr;
+    std::uint8_t t = kMapUnknown;
+    if (visit_[c] >= need) {
+      if (pr >= p_.occupied_thresh) {
+        t = kMapOccupied;
+      } else if (pr <= p_.free_thresh) {
+        t = kMapFree;
+      }
+    }
+    ternary_[c] = t;
+  };
+  // The 3 x 3 kernel (1 2 1)^T (1 2 1) over the cells on the map; integer sums (exact, as the
+  // ratio needs), without bounds tests away from the map's edge.
+  auto smoothed = [&](int i, int j, std::uint32_t& sv, std::uint32_t& so) {
+    sv = so = 0;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        if (!inside(i + di, j + dj)) continue;
+        const std::uint32_t w = (di == 0 ? 2U : 1U) * (dj == 0 ? 2U : 1U);
+        const std::size_t k = idx(i + di, j + dj);
+        sv += w * visit_[k];
+        so += w * occ_[k];
+      }
+    }
+  };
+  const auto nx = static_cast<std::size_t>(p_.nx);
   for (int j = b.y0; j < b.y1; ++j) {
+    if (!p_.smoothing) {
+      for (int i = b.x0; i < b.x1; ++i) {
+        const std::size_t c = idx(i, j);
+        decide(c, visit_[c], occ_[c]);
+      }
+      continue;
+    }
+    const bool inner_row = j >= 1 && j + 1 < p_.ny;
+    const int i0 = std::max(b.x0, 1), i1 = std::min(b.x1, p_.nx - 1);
     for (int i = b.x0; i < b.x1; ++i) {
-      const std::size_t c = idx(i, j);
-      double sv = 0.0, so = 0.0;
-      if (p_.smoothing) {
-        for (int dj = -1; dj <= 1; ++dj) {
-          for (int di = -1; di <= 1; ++di) {
-            if (!inside(i + di, j + dj)) continue;
-            const double w = (di == 0 ? 2.0 : 1.0) * (dj == 0 ? 2.0 : 1.0);
-            const std::size_t k = idx(i + di, j + dj);
-            sv += w * visit_[k];
-            so += w * occ_[k];
-          }
+      if (inner_row && i == i0 && i0 < i1) {
+        const std::uint16_t* v = visit_.data() + idx(0, j);
+        const std::uint16_t* o = occ_.data() + idx(0, j);
+        for (; i < i1; ++i) {
+          const auto x = static_cast<std::size_t>(i);
+          const std::uint32_t sv = v[x - nx - 1] + 2U * v[x - nx] + v[x - nx + 1] +
+                                   2U * (v[x - 1] + 2U * v[x] + v[x + 1]) + v[x + nx - 1] +
+                                   2U * v[x + nx] + v[x + nx + 1];
+          const std::uint32_t so = o[x - nx - 1] + 2U * o[x - nx] + o[x - nx + 1] +
+                                   2U * (o[x - 1] + 2U * o[x] + o[x + 1]) + o[x + nx - 1] +
+                                   2U * o[x + nx] + o[x + nx + 1];
+          decide(idx(i, j), sv, so);
         }
-      } else {
-        sv = visit_[c];
-        so = occ_[c];
+        if (i >= b.x1) break;
       }
-      const float pr = visit_[c] > 0 && sv > 0.0 ? static_cast<float>(so / sv) : -1.0F;
-      prob_[c] = pr;
-      std::uint8_t t = kMapUnknown;
-      if (visit_[c] >= need) {
-        if (pr >= p_.occupied_thresh) {
-          t = kMapOccupied;
-        } else if (pr <= p_.free_thresh) {
-          t = kMapFree;
-        }
-      }
-      ternary_[c] = t;
+      std::uint32_t sv = 0, so = 0;
+      smoothed(i, j, sv, so);
+      decide(idx(i, j), sv, so);
     }
   }
   if (p_.canny) restore_boundaries(b);
@@ -270,14 +315,30 @@ void OccupancyMapper::restore_boundaries(const Box& b) {
     const float v = prob_[idx(i, j)];
     return v < 0.0F ? 0.0F : 255.0F * v;
   };
+  // The same pixel by storage index, for cells a step inside the map (no clamping).
+  const float* pr = prob_.data();
+  auto pix = [pr](std::size_t k) {
+    const float v = pr[k];
+    return v < 0.0F ? 0.0F : 255.0F * v;
+  };
+  const auto nx = static_cast<std::size_t>(p_.nx);
   constexpr int kStep[4][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}};  // along the gradient
   for (int j = b.y0; j < b.y1; ++j) {
+    const bool inner_row = j >= 1 && j + 1 < p_.ny;
     for (int i = b.x0; i < b.x1; ++i) {
-      const float gx = (img(i + 1, j - 1) + 2 * img(i + 1, j) + img(i + 1, j + 1)) -
-                       (img(i - 1, j - 1) + 2 * img(i - 1, j) + img(i - 1, j + 1));
-      const float gy = (img(i - 1, j + 1) + 2 * img(i, j + 1) + img(i + 1, j + 1)) -
-                       (img(i - 1, j - 1) + 2 * img(i, j - 1) + img(i + 1, j - 1));
       const std::size_t c = idx(i, j);
+      float gx = 0.0F, gy = 0.0F;
+      if (inner_row && i >= 1 && i + 1 < p_.nx) {
+        gx = (pix(c - nx + 1) + 2 * pix(c + 1) + pix(c + nx + 1)) -
+             (pix(c - nx - 1) + 2 * pix(c - 1) + pix(c + nx - 1));
+        gy = (pix(c + nx - 1) + 2 * pix(c + nx) + pix(c + nx + 1)) -
+             (pix(c - nx - 1) + 2 * pix(c - nx) + pix(c - nx + 1));
+      } else {
+        gx = (img(i + 1, j - 1) + 2 * img(i + 1, j) + img(i + 1, j + 1)) -
+             (img(i - 1, j - 1) + 2 * img(i - 1, j) + img(i - 1, j + 1));
+        gy = (img(i - 1, j + 1) + 2 * img(i, j + 1) + img(i + 1, j + 1)) -
+             (img(i - 1, j - 1) + 2 * img(i, j - 1) + img(i + 1, j - 1));
+      }
       grad_[c] = std::fabs(gx) + std::fabs(gy);
       const float ax = std::fabs(gx), ay = std::fabs(gy);
       std::uint8_t d = 0;
@@ -312,7 +373,6 @@ void OccupancyMapper::restore_boundaries(const Box& b) {
       }
     }
   }
-  const auto nx = static_cast<std::size_t>(p_.nx);
   while (!stack_.empty()) {
     const std::uint32_t c = stack_.back();
     stack_.pop_back();

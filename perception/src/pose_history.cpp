@@ -1,5 +1,6 @@
 #include "strider/perception/pose_history.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace strider::perception {
@@ -62,6 +63,28 @@ bool ScanGate::accept(const core::Pose2& pose) {
     return false;
   }
   last_ = pose;
+  have_last_ = true;
+  ++accepted_;
+  return true;
+}
+
+bool ViewGate::accept(const core::Pose3& camera, core::TimeNs stamp) {
+  if (have_last_) {
+    const double dx = camera.t.x - last_.t.x, dy = camera.t.y - last_.t.y,
+                 dz = camera.t.z - last_.t.z;
+    // The angle of the rotation between the two: trace(Ra^T Rb) = 1 + 2 cos(angle).
+    double trace = 0.0;
+    for (int k = 0; k < 9; ++k) trace += last_.r[k] * camera.r[k];
+    const double turned = std::acos(std::clamp(0.5 * (trace - 1.0), -1.0, 1.0));
+    const bool stale = refresh_ > 0 && stamp - last_stamp_ >= refresh_;
+    if (!stale && std::sqrt(dx * dx + dy * dy + dz * dz) < gate_.translation &&
+        turned < gate_.rotation) {
+      ++rejected_;
+      return false;
+    }
+  }
+  last_ = camera;
+  last_stamp_ = stamp;
   have_last_ = true;
   ++accepted_;
   return true;

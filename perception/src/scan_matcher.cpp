@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace strider::perception {
 
@@ -193,29 +194,35 @@ bool PrecomputedGrid::build(const GridView& grid) {
   grid_ = grid;
   const auto w = static_cast<std::size_t>(pw_);
   std::uint8_t* l0 = levels_[0];
+  // The grid shifted by the pad, 0 (as GridView::at reads) where it has no cell: whole rows.
+  const auto pad = static_cast<std::size_t>(pad_);
+  const auto gw = static_cast<std::size_t>(grid.width);
   for (int y = 0; y < ph_; ++y) {
-    for (int x = 0; x < pw_; ++x) {
-      l0[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] =
-          grid.at(x - pad_, y - pad_);
+    std::uint8_t* out = l0 + static_cast<std::size_t>(y) * w;
+    if (y < pad_) {
+      std::memset(out, 0, w);
+      continue;
     }
+    std::memset(out, 0, pad);
+    std::memcpy(out + pad, grid.cells + static_cast<std::size_t>(y - pad_) * gw, gw);
   }
   for (int d = 1; d < depth_; ++d) {
     const int h = 1 << (d - 1);
     const std::uint8_t* src = levels_[d - 1];
     std::uint8_t* dst = levels_[d];
+    // The row's cells with a right neighbour in one loop without tests (it vectorises), the
+    // last h on their own; a row with no row h below takes its own row for it (max is
+    // idempotent).
+    const int body = std::max(pw_ - h, 0);
     for (int y = 0; y < ph_; ++y) {
-      const std::uint8_t* r0 = src + static_cast<std::size_t>(y) * w;
-      const std::uint8_t* r1 = y + h < ph_ ? src + static_cast<std::size_t>(y + h) * w : nullptr;
-      std::uint8_t* out = dst + static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < pw_; ++x) {
-        std::uint8_t m = r0[x];
-        if (x + h < pw_) m = std::max(m, r0[x + h]);
-        if (r1 != nullptr) {
-          m = std::max(m, r1[x]);
-          if (x + h < pw_) m = std::max(m, r1[x + h]);
-        }
-        out[x] = m;
+      const std::uint8_t* __restrict r0 = src + static_cast<std::size_t>(y) * w;
+      const std::uint8_t* __restrict r1 =
+          y + h < ph_ ? src + static_cast<std::size_t>(y + h) * w : r0;
+      std::uint8_t* __restrict out = dst + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < body; ++x) {
+        out[x] = std::max(std::max(r0[x], r0[x + h]), std::max(r1[x], r1[x + h]));
       }
+      for (int x = body; x < pw_; ++x) out[x] = std::max(r0[x], r1[x]);
     }
   }
   return true;
@@ -290,11 +297,15 @@ SearchResult CorrelativeMatcher::search_window(const GridView& grid, const Point
   classify(0, grid.width, grid.height, lin);
   const float inv_n = 1.0F / static_cast<float>(used);
   float best_value = -1.0F;
+  float row[2 * kRowHalf + 1];
   for (int k = 0; k < angle_count_; ++k) {
     const double dyaw = (k - angles) * step;
     for (int oy = -lin; oy <= lin; ++oy) {
+      if (lin == kRowHalf) sum_row(grid, k, oy, row);
       for (int ox = -lin; ox <= lin; ++ox) {
-        const float sum = sum_shifted(grid.cells, grid.width, k, ox, oy, nullptr, 0, &grid);
+        const float sum = lin == kRowHalf
+                              ? row[ox + lin]
+                              : sum_shifted(grid.cells, grid.width, k, ox, oy, nullptr, 0, &grid);
         const double dx = ox * grid.resolution, dy = oy * grid.resolution;
         const float score = sum * inv_n;
         const auto value =
@@ -355,6 +366,69 @@ float CorrelativeMatcher::sum_shifted(const std::uint8_t* cells, int width, int 
   return sum;
 }
 
+void CorrelativeMatcher::sum_row(const GridView& grid, int angle, int oy, float* out) const {
+  // Point by point, each adding to every shift of the row: the cells under a point are side
+  // by side in memory, and the row's sums are independent chains of additions held in
+  // registers (sum_shifted's one sum per call is a single chain, bound by the adder's
+  // latency).
+  constexpr int kN = 2 * kRowHalf + 1;
+  const float* prob = match_table().prob;
+  const auto a = static_cast<std::size_t>(angle);
+  float acc[kN];
+  const float start = static_cast<float>(off_[a]) * prob[0];
+  for (float& v : acc) v = start;
+  const std::int32_t* f = flat_ + a * limits_.max_points;
+  const auto inside = static_cast<std::size_t>(inside_[a]);
+  const std::int32_t shift = oy * grid.width - kRowHalf;
+  for (std::size_t j = 0; j < inside; ++j) {
+    const std::uint8_t* cells = grid.cells + (f[j] + shift);
+    for (int x = 0; x < kN; ++x) acc[x] += prob[cells[x]];
+  }
+  const std::int32_t* c = cells_ + a * limits_.max_points * 2;
+  const auto edge = static_cast<std::size_t>(edge_[a]);
+  for (std::size_t j = 0; j < edge; ++j) {
+    const int y = c[2 * j + 1] + oy;
+    for (int x = 0; x < kN; ++x) acc[x] += prob[grid.at(c[2 * j] + x - kRowHalf, y)];
+  }
+  for (int x = 0; x < kN; ++x) out[x] = acc[x];
+}
+
+void CorrelativeMatcher::sum_quad(const PrecomputedGrid& pre, int level, int angle, int ox, int oy,
+                                  int half, float* out) const {
+  // The four children of a branch-and-bound node in one pass over the points: four
+  // independent sums (each in sum_shifted's order), and a point's four cells two rows apart.
+  const float* prob = match_table().prob;
+  const std::uint8_t* cells = pre.level(level);
+  const int width = pre.padded_width();
+  const auto a = static_cast<std::size_t>(angle);
+  const std::int32_t* f = flat_ + a * limits_.max_points;
+  const auto inside = static_cast<std::size_t>(inside_[a]);
+  const auto edge = static_cast<std::size_t>(edge_[a]);
+  float s0 = static_cast<float>(off_[a]) * prob[0];
+  float s1 = s0, s2 = s0, s3 = s0;
+  const std::int32_t shift = oy * width + ox;
+  const std::ptrdiff_t dx = half, dy = static_cast<std::ptrdiff_t>(half) * width;
+  for (std::size_t j = 0; j < inside; ++j) {
+    const std::uint8_t* p = cells + (f[j] + shift);
+    s0 += prob[p[0]];
+    s1 += prob[p[dx]];
+    s2 += prob[p[dy]];
+    s3 += prob[p[dy + dx]];
+  }
+  const std::int32_t* c = cells_ + a * limits_.max_points * 2;
+  for (std::size_t j = 0; j < edge; ++j) {
+    const int x = c[2 * j] + ox, y = c[2 * j + 1] + oy;
+    s0 += prob[pre.at(level, x, y)];
+    s1 += prob[pre.at(level, x + half, y)];
+    s2 += prob[pre.at(level, x, y + half)];
+    s3 += prob[pre.at(level, x + half, y + half)];
+  }
+  out[0] = s0;
+  out[1] = s1;
+  out[2] = s2;
+  out[3] = s3;
+}
+
 float CorrelativeMatcher::score_level(const PrecomputedGrid& pre, int level,
                                       const Candidate& cand) const {
   return sum_shifted(pre.level(level), pre.padded_width(), cand.angle, cand.ox, cand.oy, &pre,
@@ -374,12 +448,21 @@ void CorrelativeMatcher::branch(const PrecomputedGrid& pre, const Candidate& c, 
   const int half = 1 << (level - 1);
   Candidate kids[4];
   int count = 0;
-  for (int dy = 0; dy < 2; ++dy) {
-    for (int dx = 0; dx < 2; ++dx) {
-      Candidate k{0.0F, c.angle, c.ox + dx * half, c.oy + dy * half};
-      if (k.ox > lin || k.oy > lin) continue;
-      k.score = score_level(pre, level - 1, k);
-      kids[count++] = k;
+  if (c.ox + half <= lin && c.oy + half <= lin) {
+    float sums[4];
+    sum_quad(pre, level - 1, c.angle, c.ox, c.oy, half, sums);
+    for (int q = 0; q < 4; ++q) {
+      kids[count++] = Candidate{sums[q] / static_cast<float>(points_), c.angle,
+                                c.ox + (q & 1) * half, c.oy + (q >> 1) * half};
+    }
+  } else {
+    for (int dy = 0; dy < 2; ++dy) {
+      for (int dx = 0; dx < 2; ++dx) {
+        Candidate k{0.0F, c.angle, c.ox + dx * half, c.oy + dy * half};
+        if (k.ox > lin || k.oy > lin) continue;
+        k.score = score_level(pre, level - 1, k);
+        kids[count++] = k;
+      }
     }
   }
   for (int i = 1; i < count; ++i) {  // four at most: insertion sort, best first

@@ -221,6 +221,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"DepthSmoothEven", "default.yaml", "smooth_px: 9 ", "smooth_px: 8 ",
                 "default.yaml: perception.stair_vision.depth_edges.smooth_px: expected an odd "
                 "number of columns"},
+        BadCase{"CameraGateTurn", "default.yaml", "      rotation_deg: 2.0\n      refresh: 1.0",
+                "      rotation_deg: 200\n      refresh: 1.0",
+                "default.yaml: perception.stair_vision.min_motion.rotation_deg: expected a number "
+                "in [0, 180], got 200"},
         BadCase{"DegenerateWall", "worlds/office.yaml", "{a: [0, -1.5], b: [13.5, -1.5]",
                 "{a: [0, -1.5], b: [0, -1.5]",
                 "office.yaml: walls[0].b: expected a point distinct from a"},
@@ -301,6 +305,9 @@ TEST(Config, ShippedMissionLoads) {
   EXPECT_EQ(m.params.stair_vision.vision.canny_high, 40U);
   EXPECT_TRUE(m.params.stair_vision.vision.depth_edges);
   EXPECT_EQ(m.params.stair_vision.vision.edge_depth_px, 5U);
+  EXPECT_DOUBLE_EQ(m.params.stair_vision.min_motion.translation, 0.05);
+  EXPECT_NEAR(m.params.stair_vision.min_motion.rotation, 2.0 * M_PI / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(m.params.stair_vision.refresh_s, 1.0);
   // Goal navigation with the documented defaults.
   EXPECT_EQ(m.navigate, MissionConfig::Navigate::kGoals);
   EXPECT_EQ(m.params.navigation.dwa.mode, nav::StepMode::kContinuous);

@@ -142,6 +142,33 @@ TEST(SlamMatcher, CorrelativeWindowAndBranchAndBoundFindLargeOffsets) {
   EXPECT_FALSE(m.search_bnb(pre, p.data(), p.size(), far, {2.0, 0.6}, 0.95F).found);
 }
 
+TEST(SlamMatcher, TheRealTimeWindowAndBranchAndBoundAgreeOnOneWindow) {
+  // The real-time window (+- 2 cells: its fused rows) and branch and bound (its fused
+  // children) search the same candidates here, so the best score must be the same; the
+  // points run off the grid too (the edge paths).
+  Fixture f;
+  strider::core::Arena arena{"matcher"};
+  CorrelativeMatcher m;
+  ASSERT_TRUE(m.init(arena, MatcherLimits{}));
+  PrecomputedGrid pre;
+  ASSERT_TRUE(pre.init(arena, 500 * 500, 7));
+  ASSERT_TRUE(pre.build(f.grid.view()));
+  for (const Pose2& truth : {Pose2{-1.0, 0.8, -0.5}, Pose2{0.3, -0.2, 2.0}}) {
+    const auto r = cast(room(), truth, 361, -kPi / 2, kPi / 360);
+    auto p = points(r, -kPi / 2, kPi / 360);
+    p.push_back({30.0F, 0.0F});  // off the grid in any pose: an edge point
+    const Pose2 near{truth.x + 0.07, truth.y - 0.04, truth.yaw + 0.05};
+    const SearchWindow window{0.1, 0.1};
+    const SearchResult w = m.search_window(f.grid.view(), p.data(), p.size(), near, window, 0, 0);
+    const SearchResult b = m.search_bnb(pre, p.data(), p.size(), near, window, 0.0F);
+    ASSERT_TRUE(w.found);
+    ASSERT_TRUE(b.found);
+    EXPECT_NEAR(w.score, b.score, 1e-6F);
+    EXPECT_NEAR(w.pose.x, truth.x, 0.06);
+    EXPECT_NEAR(w.pose.y, truth.y, 0.06);
+  }
+}
+
 TEST(SlamPoseGraph, ClosesASquareLoopToTheKnownAnswer) {
   PoseGraph2D g;
   ASSERT_TRUE(g.init(8, 16));

@@ -676,5 +676,25 @@ TEST(ScanGate, KeepsScansOnlyAfterEnoughMotion) {
   EXPECT_EQ(g.rejected(), 2U);
 }
 
+TEST(ViewGate, KeepsFramesAfterTheCameraMovedTurnedOrTheRefresh) {
+  ViewGate g;
+  g.configure(MotionGate{0.05, 0.035}, from_ms(1000));
+  const auto at = [](double x, double z, double pitch, double yaw) {
+    return core::Pose3::from_xyz_rpy(x, 0.0, z, 0.0, pitch, yaw);
+  };
+  EXPECT_TRUE(g.accept(at(0, 0.5, 0, 0), from_ms(0)));
+  EXPECT_FALSE(g.accept(at(0.02, 0.5, 0, 0.01), from_ms(33)));
+  EXPECT_TRUE(g.accept(at(0, 0.56, 0, 0), from_ms(66)));     // raised: 3D motion counts
+  EXPECT_TRUE(g.accept(at(0, 0.56, 0.05, 0), from_ms(99)));  // tilted, the base standing
+  EXPECT_FALSE(g.accept(at(0, 0.56, 0.05, 0), from_ms(500)));
+  EXPECT_TRUE(g.accept(at(0, 0.56, 0.05, 0), from_ms(1099)));  // the refresh
+  EXPECT_EQ(g.accepted(), 4U);
+  EXPECT_EQ(g.rejected(), 2U);
+  ViewGate motion_only;
+  motion_only.configure(MotionGate{0.05, 0.035}, 0);
+  EXPECT_TRUE(motion_only.accept(at(0, 0, 0, 0), from_ms(0)));
+  EXPECT_FALSE(motion_only.accept(at(0, 0, 0, 0), from_ms(100000)));
+}
+
 }  // namespace
 }  // namespace strider::perception

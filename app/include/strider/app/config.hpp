@@ -233,6 +233,10 @@ struct StairVisionConfig {
   perception::StairRule rule = perception::StairRule::kBoth;
   double margin = 0.0;
   std::uint32_t confirm_frames = 3;  // camera-only flights count from this many detections
+  // A frame is looked at only when the camera moved this much since the last one looked at,
+  // or refresh_s passed.
+  perception::MotionGate min_motion{0.05, 2.0 * M_PI / 180.0};
+  double refresh_s = 1.0;
 };
 
 // The robot's pose estimate (docs/localization.md).

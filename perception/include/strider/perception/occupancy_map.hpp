@@ -142,7 +142,8 @@ class OccupancyMapper {
   void visit(std::size_t c, bool hit);
   void bump(std::size_t c, bool hit);
   void integrate_keyframe(const Keyframe& k);
-  void grow(int i, int j);
+  // Adds cells x0..x1 - 1, y0..y1 - 1 to the sweep's box (what its rays crossed).
+  void grow(int x0, int y0, int x1, int y1);
   void restore_boundaries(const Box& b);
 
   OccupancyParams p_{};
@@ -166,6 +167,7 @@ class OccupancyMapper {
   int sx_ = 0, sy_ = 0;  // this sweep's origin cell
   double oz_ = 0.0;
   Box dirty_{};
+  Box sweep_box_{};  // cells the open sweep's rays crossed; dirty at end_sweep
   std::uint64_t sweeps_ = 0, rays_ = 0, duplicates_ = 0, outside_ = 0, rebuilds_ = 0;
 };
 

@@ -57,4 +57,27 @@ class ScanGate {
   std::uint64_t accepted_ = 0, rejected_ = 0;
 };
 
+// The same for a camera's views, on its full 3D pose (a tilting mount turns it without the
+// base moving): a frame is kept when the camera moved or turned enough since the last kept
+// one, or when `refresh` has passed since then (what changes in a scene seen from one place
+// is seen at that rate). Non-positive refresh: motion alone decides.
+class ViewGate {
+ public:
+  void configure(const MotionGate& g, core::TimeNs refresh) {
+    gate_ = g;
+    refresh_ = refresh;
+  }
+  bool accept(const core::Pose3& camera, core::TimeNs stamp);
+  [[nodiscard]] std::uint64_t accepted() const { return accepted_; }
+  [[nodiscard]] std::uint64_t rejected() const { return rejected_; }
+
+ private:
+  MotionGate gate_{};
+  core::TimeNs refresh_ = 0;
+  core::Pose3 last_{};
+  core::TimeNs last_stamp_ = 0;
+  bool have_last_ = false;
+  std::uint64_t accepted_ = 0, rejected_ = 0;
+};
+
 }  // namespace strider::perception

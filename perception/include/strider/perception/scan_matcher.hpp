@@ -103,6 +103,9 @@ class CorrelativeMatcher {
   [[nodiscard]] std::uint64_t truncated() const { return truncated_; }
 
  private:
+  // The real-time window's half-width in cells (0.1 m at 0.05 m), the one sum_row serves;
+  // other windows take sum_shifted.
+  static constexpr int kRowHalf = 2;
   struct Candidate {
     float score;
     int angle;
@@ -123,6 +126,13 @@ class CorrelativeMatcher {
   [[nodiscard]] float sum_shifted(const std::uint8_t* cells, int width, int angle, int ox, int oy,
                                   const PrecomputedGrid* pre, int level,
                                   const GridView* grid) const;
+  // sum_shifted for ox = -kRowHalf .. kRowHalf at once into out[0 .. 2 kRowHalf] (a row of
+  // the real-time window); the same sums, added in the same order.
+  void sum_row(const GridView& grid, int angle, int oy, float* out) const;
+  // The sums of the four shifts (ox, oy) + {0, half}^2 at a pyramid level, in sum_shifted's
+  // order: out[dy * 2 + dx].
+  void sum_quad(const PrecomputedGrid& pre, int level, int angle, int ox, int oy, int half,
+                float* out) const;
   float score_level(const PrecomputedGrid& pre, int level, const Candidate& c) const;
   void branch(const PrecomputedGrid& pre, const Candidate& c, int level, int lin, float& best,
               Candidate& best_c) const;
