@@ -241,9 +241,34 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
                     : src == LocalizationConfig::Source::kOdometry ? "odometry"
                                                                    : "simulator");
   const LocalizationTask& lt = p.localization_task;
-  if (p.slam_on) {
+  const LocalizationTask::Counters& k = lt.counters;
+  // The task's own figures, either localizer.
+  auto task_fields = [&] {
+    j.field("queue_full", lt.queue_full.load());
+    j.field("no_odometry", k.no_odometry);
+    j.field("still_skipped", k.still_skipped);
+    j.field("behind_skipped", k.behind_skipped);
+    j.field("rate_skipped", k.rate_skipped);
+    j.field("ms_per_scan", k.processed > 0 ? k.busy_ms / static_cast<double>(k.processed) : 0.0);
+    j.field("max_ms_per_scan", k.max_scan_ms);
+  };
+  if (p.slam_on && lt.on_prior) {
+    // On the prior map (`--map`): scan-to-map tracking, the global search when lost.
+    const perception::LocalizerCounters& c = lt.prior.counters();
+    j.field("prior_map", config.map_file);
+    j.field("scans", c.scans);
+    j.field("matched", c.tracked);
+    j.field("match_rate", c.scans > 0 ? static_cast<double>(c.tracked) / c.scans : 0.0);
+    j.field("bad_fits", c.bad_fits);
+    j.field("global_searches", c.global_searches);
+    j.field("relocalisations", c.relocalisations);
+    j.field("odometry_jumps", c.odom_jumps);
+    j.field("odometry_glitches_between_scans", lt.pose.glitches());
+    j.field("empty_scans", c.empty_scans);
+    j.field("localized", lt.prior.localized());
+    task_fields();
+  } else if (p.slam_on) {
     const perception::SlamCounters& c = lt.slam.counters();
-    const LocalizationTask::Counters& k = lt.counters;
     j.field("scans", c.scans);
     j.field("matched", c.matched);
     j.field("match_rate", c.scans > 0 ? static_cast<double>(c.matched) / c.scans : 0.0);
@@ -262,13 +287,7 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("loop_searches", c.loop_searches);
     j.field("loop_closures", c.loop_closures);
     j.field("optimisations", c.optimisations);
-    j.field("queue_full", lt.queue_full.load());
-    j.field("no_odometry", k.no_odometry);
-    j.field("still_skipped", k.still_skipped);
-    j.field("behind_skipped", k.behind_skipped);
-    j.field("rate_skipped", k.rate_skipped);
-    j.field("ms_per_scan", k.processed > 0 ? k.busy_ms / static_cast<double>(k.processed) : 0.0);
-    j.field("max_ms_per_scan", k.max_scan_ms);
+    task_fields();
     j.field("background_ms_per_scan",
             k.processed > 0 ? k.background_ms / static_cast<double>(k.processed) : 0.0);
     j.field("max_background_ms", k.max_background_ms);

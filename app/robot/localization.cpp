@@ -87,6 +87,28 @@ bool LocalizationTask::init(const perception::SlamParams& params, std::uint32_t 
   return true;
 }
 
+bool LocalizationTask::localize_on(const perception::GridView& codes, core::ErrorText& error) {
+  // The SLAM's real-time matcher settings and this robot's odometry-jump gate, so the two
+  // sources track alike.
+  const perception::SlamParams& sp = params_;
+  perception::LocalizerParams lp;
+  lp.max_points = sp.max_points;
+  lp.min_range = sp.min_range;
+  lp.max_range = sp.max_range;
+  lp.track_points = sp.local_search_points;
+  lp.track_window = sp.local_window;
+  lp.track_weights = sp.local_weights;
+  lp.min_track_score = sp.min_local_score;
+  lp.max_speed = sp.max_speed;
+  lp.max_turn_rate = sp.max_turn_rate;
+  if (!prior.init(lp, codes)) {
+    error.set("init: localization: the prior map's localizer does not fit");
+    return false;
+  }
+  on_prior = true;
+  return true;
+}
+
 void LocalizationTask::offer(const hal::LaserScan& s) {
   offered.fetch_add(1, std::memory_order_relaxed);
   LocalizationScan& staged = staged_;
@@ -143,20 +165,32 @@ void LocalizationTask::run(core::TimeNs now) {
     ls.sensor_x = sensor_x;
     ls.odom = odom_now;
     ls.has_odom = true;
-    const std::uint64_t jumps = slam.counters().odom_jumps;
-    const perception::ScanResult r = slam.add_scan(ls);
-    if (slam.counters().odom_jumps != jumps && events != nullptr) {
+    const std::uint64_t jumps = on_prior ? prior.counters().odom_jumps : slam.counters().odom_jumps;
+    core::Pose2 map_pose{};
+    if (on_prior) {
+      if (!have_origin) {
+        // The prior map is in the world frame: tracking starts at the mission's start.
+        prior.set_pose(compose(pose_start, ls.odom));
+        have_origin = true;
+      }
+      map_pose = prior.add_scan(ls).pose;  // while lost: the odometry carries it
+    } else {
+      const perception::ScanResult r = slam.add_scan(ls);
+      if (!have_origin) {
+        // The SLAM frame starts at the first scan: there, the robot is where odometry says.
+        origin = compose(pose_start, ls.odom);
+        have_origin = true;
+      }
+      map_pose = compose(origin, r.global);
+    }
+    const std::uint64_t jumps_after =
+        on_prior ? prior.counters().odom_jumps : slam.counters().odom_jumps;
+    if (jumps_after != jumps && events != nullptr) {
       // An odometry step faster than the robot can move: ignored, the scan match decides.
       const core::Pose2 d = between(last_odom_, ls.odom);
       events->record(now, EventKind::kPoseJump, "odometry", std::hypot(d.x, d.y));
     }
     last_odom_ = ls.odom;
-    if (!have_origin) {
-      // The SLAM frame starts at the first scan: there, the robot is where odometry says.
-      origin = compose(pose_start, ls.odom);
-      have_origin = true;
-    }
-    const core::Pose2 map_pose = compose(origin, r.global);
     pose.publish(map_pose, ls.odom, scan.stamp);
     last_estimate_ = map_pose;
     last_matched_ = scan.stamp;
@@ -172,6 +206,7 @@ void LocalizationTask::run(core::TimeNs now) {
 
 void LocalizationTask::run_background(core::TimeNs now) {
   (void)now;
+  if (on_prior) return;  // nothing to close: the prior map is fixed
   const core::TimeNs t0 = cpu_clock->now();
   (void)slam.run_background(false, searches_per_cycle);
   const double ms = core::to_seconds(cpu_clock->now() - t0) * 1e3;

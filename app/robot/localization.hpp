@@ -19,6 +19,7 @@
 #include "strider/hal/clock.hpp"
 #include "strider/hal/laser_scanner.hpp"
 #include "strider/hal/pose_source.hpp"
+#include "strider/perception/map_localizer.hpp"
 #include "strider/perception/pose_history.hpp"
 #include "strider/perception/slam2d.hpp"
 
@@ -78,6 +79,10 @@ struct LocalizationTask {
     double background_ms = 0.0, max_background_ms = 0.0;
   };
   perception::Slam2D slam;
+  // With a prior map (`strider run --map`): scan-to-map localization on it instead of SLAM,
+  // from the mission's start, the global search when the scans stop fitting.
+  perception::MapLocalizer prior;
+  bool on_prior = false;
   MapPose pose;
   hal::PoseSource* odometry = nullptr;
   const hal::Clock* cpu_clock = nullptr;  // measures ms per scan
@@ -108,6 +113,8 @@ struct LocalizationTask {
   [[nodiscard]] bool init(const perception::SlamParams& params, std::uint32_t queue,
                           std::size_t sample_capacity, const hal::LaserScannerInfo& info,
                           const core::Pose3& mount, const char* scanner, core::ErrorText& error);
+  // After init: localize on this map (8-bit probability codes, copied) instead of mapping.
+  [[nodiscard]] bool localize_on(const perception::GridView& codes, core::ErrorText& error);
   // scan_ingest's thread: the scan, queued (dropped and counted when the ring is full).
   void offer(const hal::LaserScan& s);
   // The localization group: every queued scan through the real-time path.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <optional>
+#include <vector>
 
 #include "drive_setup.hpp"
 #include "drive_stack.hpp"
@@ -365,6 +366,17 @@ bool Runtime::init_localization(hal::PoseSource*& pose, ErrorText& error) {
       sp.max_turn_rate = std::min(sp.max_turn_rate, 1.5 * rc.base.limits.max_angular);
       if (!lt.init(sp, lc.scan_queue, samples, sd.device->info(), sd.mount, sd.name, error)) {
         return false;
+      }
+      if (!config_.map_file.empty()) {
+        // A prior map: localize on it (the static layer takes it too, init_navigation).
+        LoadedMap loaded;
+        if (!load_map_server(config_.map_file, loaded, error)) return false;
+        std::vector<std::uint8_t> codes(loaded.cells.size());  // init only: the localizer copies
+        perception::trinary_to_codes(loaded.cells.data(), loaded.nx, loaded.ny,
+                                     perception::kMapOccupied, perception::kMapFree, codes.data());
+        const perception::GridView view{codes.data(),      loaded.nx,       loaded.ny,
+                                        loaded.resolution, loaded.origin_x, loaded.origin_y};
+        if (!lt.localize_on(view, error)) return false;
       }
       lt.odometry = &d.odometry;
       lt.cpu_clock = &p.host_clock;

@@ -34,6 +34,11 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:strider> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_out)
   set_tests_properties(cli.run_default_mission PROPERTIES LABELS "integration;host-only"
     TIMEOUT 300 COST 50)
+  add_test(NAME cli.prior_map_mission
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prior_map_run.sh $<TARGET_FILE:strider>
+            ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/prior_map)
+  set_tests_properties(cli.prior_map_mission PROPERTIES LABELS "integration;host-only"
+    TIMEOUT 300 COST 40)
   add_test(NAME cli.slam
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slam_cli.sh $<TARGET_FILE:strider>
             ${CMAKE_CURRENT_BINARY_DIR}/slam_cli)

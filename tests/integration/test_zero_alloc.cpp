@@ -147,6 +147,31 @@ TEST(ZeroAllocation, RealtimeRateGroupThreadsAllocateNothing) {
   EXPECT_GT(runtime.scheduler().task_stats(0).runs, 100U);
 }
 
+// Localization on a prior map (`--map`): every scan tracked against the shipped office map
+// inside the counted window.
+TEST(ZeroAllocation, LocalizationOnAPriorMapAllocatesNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
+  mission.map_file = std::string(STRIDER_SOURCE_DIR) + "/config/maps/office.yaml";
+  Runtime runtime(std::move(mission));
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
+  RunOptions options;
+  options.duration_s = 4.0;
+  options.seed = 1;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  const RunSummary summary = runtime.run(options, &hooks);
+  EXPECT_GE(summary.ticks, 700U);
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
+  const Scheduler& s = runtime.scheduler();
+  bool ran = false;
+  for (std::size_t t = 0; t < s.task_count(); ++t) {
+    if (std::string_view(s.task(t).name) == "localize") ran = s.task_stats(t).runs > 100;
+  }
+  EXPECT_TRUE(ran);
+}
+
 // The RGB-D stair detector's whole path inside the counted window: frames through the FIFO,
 // the pipeline and the classifier, stair frames projected and handed over, and the merge into
 // the structure map, with a flight in front of the camera from the start.
@@ -184,7 +209,7 @@ TEST(ZeroAllocation, SlamRealtimePathAllocatesNothing) {
   p.max_nodes = 400;
   p.max_points = 400;
   p.submap_bytes = 8u << 20;
-  p.precomputed_cells = 500 * 500;
+  p.precomputed_cells = std::size_t{500} * 500;
   auto slam = std::make_unique<perception::Slam2D>();
   ASSERT_TRUE(slam->init(p));
   // A 10 m x 6 m box seen from a robot driving a circle.

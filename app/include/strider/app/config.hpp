@@ -306,7 +306,7 @@ struct MissionConfig {
   // goals: plan to each of the world's goals (or the mission's own); route: follow the
   // world's route with the pure-pursuit follower (perception experiments on a fixed path).
   enum class Navigate : std::uint8_t { kGoals, kRoute } navigate = Navigate::kGoals;
-  std::string map_file;  // a map_server map as the static layer's prior (optional)
+  std::string map_file;  // a map_server map: the static layer's prior, localized on (optional)
   std::vector<FaultConfig> faults;
   RobotConfig robot;
   ParamsConfig params;

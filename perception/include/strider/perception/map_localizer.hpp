@@ -43,6 +43,13 @@ class MapLocalizer {
   // The map's 8-bit probability codes (slam_grid.hpp; row-major from the bottom row), copied.
   [[nodiscard]] bool init(const LocalizerParams& p, const GridView& map);
   LocalizeResult add_scan(const LaserScan& scan);
+  // A known start (an operator's initial pose, a mission's start): tracked from there, the
+  // global search only once the scans stop fitting.
+  void set_pose(const core::Pose2& pose) {
+    pose_ = pose;
+    localized_ = true;
+    bad_run_ = 0;
+  }
   [[nodiscard]] const LocalizerCounters& counters() const { return counters_; }
   [[nodiscard]] bool localized() const { return localized_; }
 
