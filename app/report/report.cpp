@@ -267,6 +267,7 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("empty_scans", c.empty_scans);
     j.field("localized", lt.prior.localized());
     task_fields();
+    j.field("memory_bytes", static_cast<std::uint64_t>(lt.localizer_bytes() + lt.arena.bytes()));
   } else if (p.slam_on) {
     const perception::SlamCounters& c = lt.slam.counters();
     j.field("scans", c.scans);
@@ -291,7 +292,7 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("background_ms_per_scan",
             k.processed > 0 ? k.background_ms / static_cast<double>(k.processed) : 0.0);
     j.field("max_background_ms", k.max_background_ms);
-    j.field("memory_bytes", static_cast<std::uint64_t>(lt.slam.arena_bytes() + lt.arena.bytes()));
+    j.field("memory_bytes", static_cast<std::uint64_t>(lt.localizer_bytes() + lt.arena.bytes()));
   }
   const SimBackend* sim = p.backend->sim();
   if (sim != nullptr && p.slam_on) {

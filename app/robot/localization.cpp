@@ -45,7 +45,8 @@ core::Status MapPose::read(hal::PoseEstimate& out) {
 
 bool LocalizationTask::init(const perception::SlamParams& params, std::uint32_t queue,
                             std::size_t sample_capacity, const hal::LaserScannerInfo& info,
-                            const core::Pose3& mount, const char* scanner, core::ErrorText& error) {
+                            const core::Pose3& mount, const char* scanner,
+                            const perception::GridView* prior_map, core::ErrorText& error) {
   // Slam2D takes a scanner on the robot's x axis with a level scan plane; its yaw is folded
   // into the beam angles.
   const bool level = std::fabs(mount.r[8] - 1.0) < 1e-3;
@@ -70,7 +71,9 @@ bool LocalizationTask::init(const perception::SlamParams& params, std::uint32_t 
   p.precomputed_cells = static_cast<std::size_t>(p.submap_cells) * p.submap_cells;
   p.precomputed_slots = 4;
   params_ = p;
-  if (!slam.init(p)) {
+  if (prior_map != nullptr) {
+    if (!localize_on(*prior_map, error)) return false;
+  } else if (!slam.init(p)) {
     error.set("init: localization: the SLAM buffers do not fit");
     return false;
   }

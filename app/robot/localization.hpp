@@ -109,12 +109,16 @@ struct LocalizationTask {
   std::atomic<std::uint64_t> queue_full{0};
   std::atomic<std::uint64_t> offered{0};
 
-  // Checks the scanner's mount (level, on the robot's x axis) and sizes every buffer.
+  // Checks the scanner's mount (level, on the robot's x axis) and sizes every buffer: the
+  // SLAM's, or with `prior_map` (8-bit probability codes, copied) the localizer's on it
+  // instead (no submaps are built then).
   [[nodiscard]] bool init(const perception::SlamParams& params, std::uint32_t queue,
                           std::size_t sample_capacity, const hal::LaserScannerInfo& info,
-                          const core::Pose3& mount, const char* scanner, core::ErrorText& error);
-  // After init: localize on this map (8-bit probability codes, copied) instead of mapping.
-  [[nodiscard]] bool localize_on(const perception::GridView& codes, core::ErrorText& error);
+                          const core::Pose3& mount, const char* scanner,
+                          const perception::GridView* prior_map, core::ErrorText& error);
+  [[nodiscard]] std::size_t localizer_bytes() const {
+    return on_prior ? prior.arena_bytes() : slam.arena_bytes();
+  }
   // scan_ingest's thread: the scan, queued (dropped and counted when the ring is full).
   void offer(const hal::LaserScan& s);
   // The localization group: every queued scan through the real-time path.
@@ -126,6 +130,7 @@ struct LocalizationTask {
   core::Arena arena{"localization"};
 
  private:
+  [[nodiscard]] bool localize_on(const perception::GridView& codes, core::ErrorText& error);
   perception::SlamParams params_{};
 };
 

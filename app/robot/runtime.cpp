@@ -364,19 +364,22 @@ bool Runtime::init_localization(hal::PoseSource*& pose, ErrorText& error) {
       perception::SlamParams sp = lc.slam;
       sp.max_speed = std::min(sp.max_speed, 1.5 * rc.base.limits.max_linear);
       sp.max_turn_rate = std::min(sp.max_turn_rate, 1.5 * rc.base.limits.max_angular);
-      if (!lt.init(sp, lc.scan_queue, samples, sd.device->info(), sd.mount, sd.name, error)) {
-        return false;
-      }
+      // A prior map: localize on it instead of building submaps (the static layer takes it
+      // too, init_navigation). The codes are for init only: the localizer copies them.
+      std::vector<std::uint8_t> codes;
+      perception::GridView view{};
       if (!config_.map_file.empty()) {
-        // A prior map: localize on it (the static layer takes it too, init_navigation).
         LoadedMap loaded;
         if (!load_map_server(config_.map_file, loaded, error)) return false;
-        std::vector<std::uint8_t> codes(loaded.cells.size());  // init only: the localizer copies
+        codes.resize(loaded.cells.size());
         perception::trinary_to_codes(loaded.cells.data(), loaded.nx, loaded.ny,
                                      perception::kMapOccupied, perception::kMapFree, codes.data());
-        const perception::GridView view{codes.data(),      loaded.nx,       loaded.ny,
-                                        loaded.resolution, loaded.origin_x, loaded.origin_y};
-        if (!lt.localize_on(view, error)) return false;
+        view = {codes.data(),      loaded.nx,       loaded.ny,
+                loaded.resolution, loaded.origin_x, loaded.origin_y};
+      }
+      if (!lt.init(sp, lc.scan_queue, samples, sd.device->info(), sd.mount, sd.name,
+                   codes.empty() ? nullptr : &view, error)) {
+        return false;
       }
       lt.odometry = &d.odometry;
       lt.cpu_clock = &p.host_clock;
@@ -540,7 +543,7 @@ std::vector<MemoryRow> Runtime::memory_rows() const {
                           sizeof(p.planning_task);
   const LocalizationTask& lt = p.localization_task;
   const std::size_t localization =
-      sizeof(lt) + lt.arena.bytes() + (p.slam_on ? lt.slam.arena_bytes() : 0);
+      sizeof(lt) + lt.arena.bytes() + (p.slam_on ? lt.localizer_bytes() : 0);
   const std::size_t app = p.app_arena.bytes() + sizeof(Parts) - scheduler -
                           (perception - p.perception_arena.bytes()) - (nav - p.nav_arena.bytes()) -
                           sizeof(lt);

@@ -100,7 +100,8 @@ TEST(LocalizationTask, StandingScansAreHeldFasterOnesRateLimitedAndABacklogSkips
   p.loop_closure = false;
   auto task = std::make_unique<LocalizationTask>();
   core::ErrorText err;
-  ASSERT_TRUE(task->init(p, 8, 1000, in, core::Pose3{}, "horizontal_lidar", err)) << err.text;
+  ASSERT_TRUE(task->init(p, 8, 1000, in, core::Pose3{}, "horizontal_lidar", nullptr, err))
+      << err.text;
   FixedOdometry odom;
   CountingClock cpu;
   task->odometry = &odom;

@@ -52,6 +52,7 @@ class MapLocalizer {
   }
   [[nodiscard]] const LocalizerCounters& counters() const { return counters_; }
   [[nodiscard]] bool localized() const { return localized_; }
+  [[nodiscard]] std::size_t arena_bytes() const { return arena_.bytes(); }
 
  private:
   bool global_search(std::size_t n, const core::Pose2& odom_pose);
