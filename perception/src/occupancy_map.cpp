@@ -281,16 +281,18 @@ OccupancyMapper::Box OccupancyMapper::compute(bool everything) {
     const int i0 = std::max(b.x0, 1), i1 = std::min(b.x1, p_.nx - 1);
     for (int i = b.x0; i < b.x1; ++i) {
       if (inner_row && i == i0 && i0 < i1) {
-        const std::uint16_t* v = visit_.data() + idx(0, j);
-        const std::uint16_t* o = occ_.data() + idx(0, j);
+        // The rows above, at and below j (x >= 1 here, so no index goes below a row's start).
+        const std::uint16_t* v1 = visit_.data() + idx(0, j);
+        const std::uint16_t* o1 = occ_.data() + idx(0, j);
+        const std::uint16_t *v0 = v1 - nx, *v2 = v1 + nx, *o0 = o1 - nx, *o2 = o1 + nx;
         for (; i < i1; ++i) {
           const auto x = static_cast<std::size_t>(i);
-          const std::uint32_t sv = v[x - nx - 1] + 2U * v[x - nx] + v[x - nx + 1] +
-                                   2U * (v[x - 1] + 2U * v[x] + v[x + 1]) + v[x + nx - 1] +
-                                   2U * v[x + nx] + v[x + nx + 1];
-          const std::uint32_t so = o[x - nx - 1] + 2U * o[x - nx] + o[x - nx + 1] +
-                                   2U * (o[x - 1] + 2U * o[x] + o[x + 1]) + o[x + nx - 1] +
-                                   2U * o[x + nx] + o[x + nx + 1];
+          const std::uint32_t sv = v0[x - 1] + 2U * v0[x] + v0[x + 1] +
+                                   2U * (v1[x - 1] + 2U * v1[x] + v1[x + 1]) + v2[x - 1] +
+                                   2U * v2[x] + v2[x + 1];
+          const std::uint32_t so = o0[x - 1] + 2U * o0[x] + o0[x + 1] +
+                                   2U * (o1[x - 1] + 2U * o1[x] + o1[x + 1]) + o2[x - 1] +
+                                   2U * o2[x] + o2[x + 1];
           decide(idx(i, j), sv, so);
         }
         if (i >= b.x1) break;

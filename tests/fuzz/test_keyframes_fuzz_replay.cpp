@@ -55,6 +55,10 @@ TEST(KeyframesFuzz, MutatedFilesNeitherCrashNorHang) {
   // Found by the fuzzer: a keyframe 7e16 m away overflowed the cell conversion.
   const std::string far = "keyframe\v3-27\v70000000000000000\v7\v7\v7\v7\v2";
   run_keyframes(reinterpret_cast<const std::uint8_t*>(far.data()), far.size());
+  // Found by the fuzzer (UBSan): the smoothing's fast path indexed the row above by a
+  // wrapped unsigned offset from the row's start.
+  const std::string row = "keyframe\t88888-888-88-88-8888-888-80-80";
+  run_keyframes(reinterpret_cast<const std::uint8_t*>(row.data()), row.size());
 }
 
 TEST(KeyframeFile, ParsesAndNamesTheLineOfEachError) {
