@@ -147,6 +147,26 @@ TEST(ZeroAllocation, RealtimeRateGroupThreadsAllocateNothing) {
   EXPECT_GT(runtime.scheduler().task_stats(0).runs, 100U);
 }
 
+// A 4-simulated-second lockstep run of the mission with the counting window from the start
+// barrier on; ASSERTs inside, so the caller checks HasFatalFailure().
+void run_counted_lockstep(Runtime& runtime, RunSummary& summary) {
+  ErrorText err;
+  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
+  RunOptions options;
+  options.duration_s = 4.0;
+  options.seed = 1;
+  RunHooks hooks{&start_counting, &stop_counting, nullptr};
+  summary = runtime.run(options, &hooks);
+}
+
+// Runs of the named task in the scheduler's table (0 when there is none).
+std::uint64_t runs_of(const Scheduler& s, std::string_view name) {
+  for (std::size_t t = 0; t < s.task_count(); ++t) {
+    if (std::string_view(s.task(t).name) == name) return s.task_stats(t).runs;
+  }
+  return 0;
+}
+
 // Localization on a prior map (`--map`): every scan tracked against the shipped office map
 // inside the counted window.
 TEST(ZeroAllocation, LocalizationOnAPriorMapAllocatesNothing) {
@@ -154,22 +174,13 @@ TEST(ZeroAllocation, LocalizationOnAPriorMapAllocatesNothing) {
       load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office.yaml");
   mission.map_file = std::string(STRIDER_SOURCE_DIR) + "/config/maps/office.yaml";
   Runtime runtime(std::move(mission));
-  ErrorText err;
-  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
-  RunOptions options;
-  options.duration_s = 4.0;
-  options.seed = 1;
-  RunHooks hooks{&start_counting, &stop_counting, nullptr};
-  const RunSummary summary = runtime.run(options, &hooks);
+  RunSummary summary;
+  run_counted_lockstep(runtime, summary);
+  if (HasFatalFailure()) return;
   EXPECT_GE(summary.ticks, 700U);
   EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
-  const Scheduler& s = runtime.scheduler();
-  bool ran = false;
-  for (std::size_t t = 0; t < s.task_count(); ++t) {
-    if (std::string_view(s.task(t).name) == "localize") ran = s.task_stats(t).runs > 100;
-  }
-  EXPECT_TRUE(ran);
+  EXPECT_GT(runs_of(runtime.scheduler(), "localize"), 100U);
 }
 
 // The RGB-D stair detector's whole path inside the counted window: frames through the FIFO,
@@ -181,23 +192,14 @@ TEST(ZeroAllocation, CameraStairDetectionAllocatesNothing) {
                    std::string(STRIDER_SOURCE_DIR) + "/config/worlds/stairwell.yaml");
   mission.world.start = core::Pose2{14.0, 2.5, 0.0};  // flight B rises 2.6 m ahead
   Runtime runtime(std::move(mission));
-  ErrorText err;
-  ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
-  RunOptions options;
-  options.duration_s = 4.0;
-  options.seed = 1;
-  RunHooks hooks{&start_counting, &stop_counting, nullptr};
-  const RunSummary summary = runtime.run(options, &hooks);
+  RunSummary summary;
+  run_counted_lockstep(runtime, summary);
+  if (HasFatalFailure()) return;
   EXPECT_GE(summary.ticks, 700U);
   EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
   EXPECT_GE(runtime.stairs_found(), 1U) << "the camera's flight was merged";
-  const Scheduler& s = runtime.scheduler();
-  bool ran = false;
-  for (std::size_t t = 0; t < s.task_count(); ++t) {
-    if (std::string_view(s.task(t).name) == "stair_vision") ran = s.task_stats(t).runs > 100;
-  }
-  EXPECT_TRUE(ran);
+  EXPECT_GT(runs_of(runtime.scheduler(), "stair_vision"), 100U);
 }
 
 // The estimators' real-time paths after their init: SLAM's add_scan (matching, insertion,
