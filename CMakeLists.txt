@@ -25,6 +25,15 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# SuiteSparse's AMD ordering and LDL factorisation (the pose graph's solver). Debian 12 and
+# Ubuntu 22.04 ship no CMake package for them: the header and the library by name.
+find_path(SUITESPARSE_INCLUDE_DIR suitesparse/ldl.h REQUIRED)
+find_library(SUITESPARSE_AMD_LIBRARY amd REQUIRED)
+find_library(SUITESPARSE_LDL_LIBRARY ldl REQUIRED)
+add_library(strider_suitesparse INTERFACE)
+target_include_directories(strider_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(strider_suitesparse INTERFACE ${SUITESPARSE_LDL_LIBRARY}
+                      ${SUITESPARSE_AMD_LIBRARY})
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs ml)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)

@@ -107,6 +107,8 @@ perception:
     scans_per_submap: 90        # insertions (one per 0.2 m or 1 degree moved) per submap
     max_nodes: 20000            # scans kept in the pose graph; a long run recycles submaps first
     submap_memory_mb: 32        # the finished submaps' ring (the oldest recycled)
+    graph_factor_mb: 24         # the pose-graph optimiser's factor (12 bytes an entry; the MIT
+                                # log's 1782 nodes needed 0.5 MB); too small: not optimised, counted
     loop_closure: true          # background search against older submaps, pose-graph optimisation
     loop_distance: 15.0         # m from a scan to a submap for it to be searched
     loop_window:                # how far from the current estimate a closure may put the scan:

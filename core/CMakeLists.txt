@@ -1,5 +1,5 @@
 strider_module(core
-  SOURCES src/arena.cpp src/log.cpp src/check.cpp src/error_text.cpp src/alloc_exemption.cpp
+  SOURCES src/arena.cpp src/log.cpp src/check.cpp src/error_text.cpp
   PUBLIC_DEPS Threads::Threads)
 
 # The counting allocator, for executables only (a static library's malloc would not interpose

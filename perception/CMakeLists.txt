@@ -6,7 +6,7 @@ strider_module(perception
           src/slam_grid.cpp src/scan_matcher.cpp src/pose_graph.cpp src/slam2d.cpp src/odom_filter.cpp src/map_localizer.cpp
   PUBLIC_DEPS strider::hal
   PRIVATE_DEPS opencv_core opencv_ml  # the stair SVMs: trained and read at init only
-               Eigen3::Eigen)         # the pose graph's sparse solver
+               strider_suitesparse)   # the pose graph's ordering and factorisation
 # Touch every pixel of every RGB-D frame / every registered point. -fno-trapping-math as in
 # nav/: nothing reads the floating-point exception flags, and GCC then vectorises a select.
 set_source_files_properties(src/depth_summary.cpp src/stream_map.cpp src/rolling_grid.cpp

@@ -163,28 +163,23 @@ int cmd_run(int argc, const char* const* argv, std::FILE* out, std::FILE* err,
   struct Count {
     const CliSignals* s;
     std::uint64_t at_start = 0, at_stop = 0;
-    std::uint64_t exempt_start = 0, exempt_stop = 0;  // the pose-graph optimiser's
   } count{&signals};
   RunHooks hooks;
   hooks.ctx = &count;
   hooks.on_start = [](void* c) {
     auto& k = *static_cast<Count*>(c);
     k.at_start = k.s->allocations->load();
-    k.exempt_start = core::g_exempt_allocations.load();
     k.s->count_allocations->store(true);
   };
   hooks.on_stop = [](void* c) {
     auto& k = *static_cast<Count*>(c);
     k.s->count_allocations->store(false);
     k.at_stop = k.s->allocations->load();
-    k.exempt_stop = core::g_exempt_allocations.load();
   };
   const bool counted = signals.count_allocations != nullptr && signals.allocations != nullptr;
   RunSummary summary = runtime.run(options, counted ? &hooks : nullptr);
   summary.steady_allocations =
       counted ? static_cast<std::int64_t>(count.at_stop - count.at_start) : -1;
-  summary.optimiser_allocations =
-      counted ? static_cast<std::int64_t>(count.exempt_stop - count.exempt_start) : -1;
   const std::string report = (std::filesystem::path(out_dir) / "report.json").string();
   if (!runtime.write_report(report, options, summary, error)) {
     std::fprintf(err, "strider: %s\n", error.text);

@@ -193,6 +193,9 @@ void read_localization(Reader& r, LocalizationConfig& c) {
   s.scans_per_submap = static_cast<int>(r.integer("scans_per_submap", 2, 10000));
   s.max_nodes = static_cast<std::size_t>(r.integer("max_nodes", 2, 1000000));
   s.submap_bytes = static_cast<std::size_t>(r.integer("submap_memory_mb", 1, 4096)) << 20;
+  // 12 bytes an entry: LDL's row index and value.
+  s.max_factor_entries =
+      static_cast<std::size_t>(r.integer("graph_factor_mb", 1, 4096)) * 1'000'000 / 12;
   s.loop_closure = r.boolean("loop_closure");
   s.loop_distance = r.number("loop_distance", 0.5, 1000.0);
   {

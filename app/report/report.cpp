@@ -288,6 +288,8 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("loop_searches", c.loop_searches);
     j.field("loop_closures", c.loop_closures);
     j.field("optimisations", c.optimisations);
+    j.field("optimiser_factor_peak", c.factor_peak);
+    j.field("optimiser_factor_full", c.factor_full);
     task_fields();
     j.field("background_ms_per_scan",
             k.processed > 0 ? k.background_ms / static_cast<double>(k.processed) : 0.0);
@@ -646,7 +648,6 @@ bool Runtime::write_report(const std::string& path, const RunOptions& options,
   for (const core::Arena* a : p.arenas) refused += a->refused();
   j.field("refused_after_start", refused);
   j.field("heap_allocations_after_start", summary.steady_allocations);
-  j.field("optimiser_heap_allocations", summary.optimiser_allocations);
   j.end_object();
 
   write_stream(j, p);

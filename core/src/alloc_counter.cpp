@@ -28,9 +28,7 @@ std::atomic<std::uint64_t> g_frees{0};
 namespace {
 __attribute__((no_sanitize("undefined"))) inline void note_alloc() {
   if (strider::core::g_count_allocations.load(std::memory_order_relaxed)) {
-    (strider::core::t_allocation_exemption > 0 ? strider::core::g_exempt_allocations
-                                               : strider::core::g_allocations)
-        .fetch_add(1, std::memory_order_relaxed);
+    strider::core::g_allocations.fetch_add(1, std::memory_order_relaxed);
   }
 }
 inline void note_free(void* p) {

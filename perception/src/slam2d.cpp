@@ -208,7 +208,7 @@ bool Slam2D::init(const SlamParams& params) {
   loop_limits.max_candidates = 400000;
   ok = ok && m.local_matcher.init(arena_, local_limits) && m.loop_matcher.init(arena_, loop_limits);
   // Constraints: one per consecutive pair plus closures; a generous multiple of the nodes.
-  ok = ok && m.graph.init(p.max_nodes, p.max_nodes * 8);
+  ok = ok && m.graph.init(arena_, p.max_nodes, p.max_nodes * 8, p.max_factor_entries);
   arena_.seal();
   return ok;
 }
@@ -604,7 +604,9 @@ bool Slam2D::run_background(bool force_optimize, std::size_t max_searches) {
   }
   const bool due = m.loops_since_opt > 0 && m.nodes_since_opt >= p.optimize_every;
   if (!(due || (force_optimize && m.loops_since_opt > 0))) return false;
-  (void)m.graph.optimize(p.optimize_iterations, p.huber_scale);
+  const GraphStats st = m.graph.optimize(p.optimize_iterations, p.huber_scale);
+  counters_.factor_peak = m.graph.factor_peak();
+  if (st.factor_full) ++counters_.factor_full;
   ++counters_.optimisations;
   m.nodes_since_opt = 0;
   m.loops_since_opt = 0;

@@ -153,6 +153,13 @@ int main(int argc, char** argv) {
       "time:  %.3f ms per scan in all, %.3f real-time (add_scan); hokuyo 1081-beam add_scan %.3f "
       "ms\n",
       total_ms / n, realtime_ms / n, hokuyo);
+  const perception::SlamCounters& sc = slam->counters();
+  std::printf(
+      "graph: %llu nodes, %llu optimisations, factor peak %llu entries (%.1f MB; %llu "
+      "refused for want of capacity)\n",
+      static_cast<unsigned long long>(sc.nodes), static_cast<unsigned long long>(sc.optimisations),
+      static_cast<unsigned long long>(sc.factor_peak), static_cast<double>(sc.factor_peak) * 12e-6,
+      static_cast<unsigned long long>(sc.factor_full));
   std::printf(
       "bench slam scans=%zu ms_per_scan=%.3f realtime_ms_per_scan=%.3f hokuyo1081_ms=%.3f "
       "trans_m=%.4f rot_deg=%.3f loop_closures=%llu\n",

@@ -204,7 +204,7 @@ TEST(ZeroAllocation, CameraStairDetectionAllocatesNothing) {
 
 // The estimators' real-time paths after their init: SLAM's add_scan (matching, insertion,
 // submap turnover) and the odometry EKF.
-TEST(ZeroAllocation, SlamRealtimePathAllocatesNothing) {
+TEST(ZeroAllocation, SlamRealtimePathAndOptimiserAllocateNothing) {
   perception::SlamParams p;
   p.submap_cells = 400;
   p.scans_per_submap = 10;
@@ -241,15 +241,22 @@ TEST(ZeroAllocation, SlamRealtimePathAllocatesNothing) {
   }
   perception::OdomFilter odom;
   start_counting(nullptr);
-  for (int k = 30; k < 130; ++k) {
+  // Two turns of the circle: the background's loop-closure searches and the pose-graph
+  // optimisations run inside the window too.
+  for (int k = 30; k < 260; ++k) {
     at = perception::compose(at, core::Pose2{0.1, 0.0, 0.05});
     (void)slam->add_scan(scan_at(at, (k + 1) * 100'000'000LL));
     (void)odom.step({0.02, 0.002, 0.001, true, 0.001});
+    if (k % 10 == 0) (void)slam->run_background(false);
   }
+  (void)slam->run_background(true);
   stop_counting(nullptr);
   EXPECT_EQ(g_allocations.load(), 0U);
   EXPECT_GT(slam->counters().submaps, 5U);  // submaps were finished and started in the window
-  EXPECT_GT(slam->counters().matched, 90U);
+  EXPECT_GT(slam->counters().matched, 200U);
+  EXPECT_GT(slam->counters().loop_closures, 0U);
+  EXPECT_GT(slam->counters().optimisations, 0U);
+  EXPECT_EQ(slam->counters().factor_full, 0U);
 }
 
 }  // namespace

@@ -16,6 +16,9 @@
 #include "strider/perception/pose_graph.hpp"
 #include "strider/perception/scan_matcher.hpp"
 #include "strider/perception/slam2d.hpp"
+#if STRIDER_COUNT_ALLOCATIONS
+#include "counting_allocator.hpp"
+#endif
 
 namespace {
 
@@ -170,8 +173,9 @@ TEST(SlamMatcher, TheRealTimeWindowAndBranchAndBoundAgreeOnOneWindow) {
 }
 
 TEST(SlamPoseGraph, ClosesASquareLoopToTheKnownAnswer) {
+  strider::core::Arena arena("graph");
   PoseGraph2D g;
-  ASSERT_TRUE(g.init(8, 16));
+  ASSERT_TRUE(g.init(arena, 8, 16, 256));
   // Truth: a 2 m square, turning 90 degrees at each corner. Odometry turns 95 each time.
   const Pose2 truth[4] = {{0, 0, 0}, {2, 0, kPi / 2}, {2, 2, kPi}, {0, 2, -kPi / 2}};
   Pose2 est{0, 0, 0};
@@ -218,6 +222,87 @@ TEST(SlamPoseGraph, ClosesASquareLoopToTheKnownAnswer) {
     EXPECT_NEAR(std::fabs(strider::core::wrap_angle(g.pose(i).yaw - truth[i].yaw)), 0.0, 0.03) << i;
   }
   EXPECT_FALSE(g.add_constraint(GraphConstraint{0, 0, {}, 0.1, 0.1, false}));  // self-loop refused
+}
+
+// A graph larger than the solver's corner cases: a lawnmower path of 300 nodes that crosses
+// itself, with consistent closures between every node and its neighbours on earlier lanes
+// (AMD's order and the factor's fill matter here), from an initial guess bent by 3 degrees per
+// node. Consistent constraints have a zero-cost answer: the truth, with node 0 held.
+TEST(SlamPoseGraph, ALargeConsistentGraphConvergesToTheTruthWithoutAllocating) {
+  constexpr int kLane = 30, kLanes = 10, kNodes = kLane * kLanes;
+  std::vector<Pose2> truth;
+  for (int l = 0; l < kLanes; ++l) {
+    for (int k = 0; k < kLane; ++k) {
+      const int x = (l % 2 == 0) ? k : kLane - 1 - k;
+      truth.push_back({0.5 * x, 1.0 * l, (l % 2 == 0) ? 0.1 * l : kPi - 0.1 * l});
+    }
+  }
+  strider::core::Arena arena("graph");
+  PoseGraph2D g;
+  ASSERT_TRUE(g.init(arena, kNodes, 4 * kNodes, 200'000));
+  Pose2 est = truth[0];
+  for (int i = 0; i < kNodes; ++i) {
+    ASSERT_EQ(g.add_node(est), i);
+    if (i + 1 < kNodes) est = compose(est, compose(between(truth[i], truth[i + 1]), {0, 0, 0.05}));
+  }
+  auto link = [&](int a, int b, double st, double sr, bool robust) {
+    GraphConstraint c;
+    c.from = static_cast<std::uint32_t>(a);
+    c.to = static_cast<std::uint32_t>(b);
+    c.relative = between(truth[a], truth[b]);
+    c.sigma_translation = st;
+    c.sigma_rotation = sr;
+    c.robust = robust;
+    ASSERT_TRUE(g.add_constraint(c));
+  };
+  for (int i = 0; i + 1 < kNodes; ++i) link(i, i + 1, 0.01, 0.005, false);
+  int closures = 0;
+  for (int i = kLane; i < kNodes; ++i) {
+    for (int j = 0; j < i - 1; ++j) {
+      if (std::hypot(truth[i].x - truth[j].x, truth[i].y - truth[j].y) < 1.05 && closures < 900) {
+        link(i, j, 0.03, 0.01, true);
+        ++closures;
+      }
+    }
+  }
+  ASSERT_GT(closures, 400);
+#if STRIDER_COUNT_ALLOCATIONS
+  strider::test::g_allocations = 0;
+  strider::test::g_count_allocations = true;
+#endif
+  const GraphStats st = g.optimize(20, 3.0);
+#if STRIDER_COUNT_ALLOCATIONS
+  strider::test::g_count_allocations = false;
+  EXPECT_EQ(strider::test::g_allocations.load(), 0U);  // the optimiser's memory is fixed
+#endif
+  EXPECT_FALSE(st.factor_full);
+  EXPECT_FALSE(st.singular);
+  EXPECT_GT(st.factor_nonzeros, static_cast<std::size_t>(3 * kNodes));
+  EXPECT_LT(st.final_cost, 1e-9 * st.initial_cost);
+  double worst = 0.0, worst_yaw = 0.0;
+  for (int i = 0; i < kNodes; ++i) {
+    worst = std::max(worst, std::hypot(g.pose(i).x - truth[i].x, g.pose(i).y - truth[i].y));
+    worst_yaw =
+        std::max(worst_yaw, std::fabs(strider::core::wrap_angle(g.pose(i).yaw - truth[i].yaw)));
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst_yaw, 1e-7);
+  EXPECT_EQ(g.factor_peak(), st.factor_nonzeros);
+
+  // The same graph with a factor capacity below its fill: refused, said so, nothing moved.
+  strider::core::Arena small_arena("graph");
+  PoseGraph2D h;
+  ASSERT_TRUE(h.init(small_arena, kNodes, 4 * kNodes, st.factor_nonzeros - 1));
+  for (int i = 0; i < kNodes; ++i) ASSERT_EQ(h.add_node(truth[i]), i);
+  const Pose2 moved{truth[5].x + 0.3, truth[5].y, truth[5].yaw};
+  h.set_pose(5, moved);
+  for (std::size_t k = 0; k < g.constraint_count(); ++k)
+    ASSERT_TRUE(h.add_constraint(g.constraint(k)));
+  const GraphStats refused = h.optimize(20, 3.0);
+  EXPECT_TRUE(refused.factor_full);
+  EXPECT_EQ(refused.iterations, 0);
+  EXPECT_EQ(refused.factor_nonzeros, st.factor_nonzeros);
+  EXPECT_EQ(h.pose(5).x, moved.x);
 }
 
 SlamParams small_params() {

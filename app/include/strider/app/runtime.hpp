@@ -60,8 +60,6 @@ struct RunSummary {
   // Heap allocations between the start barrier and the end of the loop, counted by the
   // executable's counting allocator; -1: not counted (tests, the asan build).
   std::int64_t steady_allocations = -1;
-  // Apart from those: the pose-graph optimiser's (Eigen; docs/localization.md).
-  std::int64_t optimiser_allocations = -1;
 };
 
 class Runtime {

@@ -73,6 +73,7 @@ struct SlamParams {
   // Capacity.
   std::size_t max_points = 1200;  // beams of one scan
   std::size_t max_nodes = 20000;
+  std::size_t max_factor_entries = 2'000'000;  // the pose graph's factor (12 bytes each)
   std::size_t max_submaps = 1024;
   std::size_t submap_bytes = 64u << 20;  // the finished submaps' ring
   std::size_t precomputed_slots = 6;
@@ -100,6 +101,8 @@ struct SlamCounters {
                 odom_catch_ups = 0;
   std::uint64_t nodes = 0, submaps = 0, recycled_submaps = 0, graph_full = 0;
   std::uint64_t loop_searches = 0, loop_closures = 0, optimisations = 0, precompute_misses = 0;
+  std::uint64_t factor_full = 0;  // optimisations refused: the factor outgrew its capacity
+  std::uint64_t factor_peak = 0;  // the largest factor so far (entries)
 };
 
 struct ScanResult {
