@@ -29,6 +29,7 @@ class SimBackend;
 class EventLog;
 struct NavTask;
 struct DriveTask;
+class PoseMailbox;
 
 struct ScannerDevice {
   hal::LaserScanner* device = nullptr;
@@ -62,6 +63,7 @@ struct AssemblyTargets {
   NavTask* nav = nullptr;
   DriveTask* drive = nullptr;
   hal::WheelDrives* drives = nullptr;  // the master on devices().can (its receive filters)
+  PoseMailbox* pose = nullptr;         // the operator's pose on a prior map (none: no map)
 };
 
 class Backend {

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <vector>
 
+#include "control.hpp"
 #include "strider/app/config.hpp"
 #include "strider/hal/sim/sim_can.hpp"
 #include "strider/hal/sim/sim_gpio.hpp"
@@ -32,6 +33,7 @@ class FaultInjector {
     void* reenable_context = nullptr;              // the drive task
     // pose_jump on the wheel odometry (reenable_context's), else on the simulator's pose.
     void (*odometry_jump)(void*, double, double, double) = nullptr;
+    PoseMailbox* pose = nullptr;  // set_pose: the operator's pose (none: no prior map)
   };
 
   void init(std::vector<FaultRecord> records, const Targets& t, core::TimeNs t0) {
@@ -74,6 +76,9 @@ class FaultInjector {
           targets_.plant->jump_estimate(r.config.jump[0], r.config.jump[1], r.config.jump[2]);
         }
         break;
+      case FaultKind::kKidnap:
+        if (on) targets_.plant->kidnap({r.config.jump[0], r.config.jump[1], r.config.jump[2]});
+        break;
       case FaultKind::kCanBusOff:
         targets_.can->set_state(on ? hal::CanBusState::kBusOff : hal::CanBusState::kErrorActive);
         break;
@@ -91,6 +96,11 @@ class FaultInjector {
         break;
       case FaultKind::kReenable:
         if (on) targets_.reenable(targets_.reenable_context);
+        break;
+      case FaultKind::kSetPose:
+        if (on && targets_.pose != nullptr) {
+          (void)targets_.pose->post(r.config.jump[0], r.config.jump[1], r.config.jump[2]);
+        }
         break;
     }
   }

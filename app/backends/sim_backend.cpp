@@ -284,6 +284,7 @@ bool SimBackend::connect(const AssemblyTargets& targets, ErrorText& error) {
   t.command_silence = &targets.nav->silenced;
   t.reenable = [](void* ctx) { static_cast<DriveTask*>(ctx)->request_enable(); };
   t.reenable_context = targets.drive;
+  t.pose = targets.pose;
   // pose_jump: the simulator's pose jumps where the robot runs on it; else the wheel odometry
   // glitches, which the localizer must not follow.
   if (config_.params.localization.source != LocalizationConfig::Source::kSimulator) {

@@ -15,8 +15,8 @@ namespace {
 FaultConfig read_fault(Reader& r, const RobotConfig& robot) {
   FaultConfig f;
   const std::string kind = r.choice(
-      "kind", {"sensor_dropout", "nan_ranges", "pose_jump", "can_bus_off", "heartbeat_loss",
-               "estop_press", "estop_release", "command_silence", "reenable"});
+      "kind", {"sensor_dropout", "nan_ranges", "pose_jump", "kidnap", "set_pose", "can_bus_off",
+               "heartbeat_loss", "estop_press", "estop_release", "command_silence", "reenable"});
   f.at = r.number("at", 0.0, 1e6);
   auto sensor = [&](bool ranges_only) {
     std::vector<const char*> names;
@@ -42,6 +42,14 @@ FaultConfig read_fault(Reader& r, const RobotConfig& robot) {
     f.kind = FaultKind::kPoseJump;
     const auto j = r.numbers<3>("jump", -100.0, 100.0);
     std::copy(j.begin(), j.end(), f.jump);
+  } else if (kind == "kidnap") {
+    f.kind = FaultKind::kKidnap;
+    const auto to = r.numbers<3>("to", -1e4, 1e4);
+    std::copy(to.begin(), to.end(), f.jump);
+  } else if (kind == "set_pose") {
+    f.kind = FaultKind::kSetPose;
+    const auto pose = r.numbers<3>("pose", -1e4, 1e4);
+    std::copy(pose.begin(), pose.end(), f.jump);
   } else if (kind == "can_bus_off") {
     f.kind = FaultKind::kCanBusOff;
     f.duration = r.number("duration", 0.001, 1e5);
@@ -78,6 +86,10 @@ const char* fault_name(FaultKind k) {
       return "nan_ranges";
     case FaultKind::kPoseJump:
       return "pose_jump";
+    case FaultKind::kKidnap:
+      return "kidnap";
+    case FaultKind::kSetPose:
+      return "set_pose";
     case FaultKind::kCanBusOff:
       return "can_bus_off";
     case FaultKind::kHeartbeatLoss:
@@ -191,22 +203,33 @@ MissionConfig load_mission(const std::string& path, const std::string& world_ove
                       "to goals; set mission.navigate: route to follow the route)");
   }
 
-  // The robot must start clear of the world's solids.
+  // The robot must start clear of the world's solids, and be put down clear of them.
   core::Arena arena("config");
   hal::sim::SimWorld sim;
   if (!sim.init(arena, mc.world.spec)) throw ConfigError(world + ": cannot build the world");
-  std::size_t hit = 0;
-  const core::Pose2& s = mc.world.start;
-  if (sim.collides({s.x, s.y, s.yaw, 0.5 * mc.robot.base.length, 0.5 * mc.robot.base.width},
-                   mc.robot.sim.collision_height, &hit)) {
+  auto require_clear = [&](const core::Pose2& at, const std::string& key, const char* what_pose) {
+    std::size_t hit = 0;
+    if (!sim.collides({at.x, at.y, at.yaw, 0.5 * mc.robot.base.length, 0.5 * mc.robot.base.width},
+                      mc.robot.sim.collision_height, &hit)) {
+      return;
+    }
     const hal::sim::Solid& so = sim.solid(hit);
     const char* what = so.kind == hal::sim::Surface::kStair    ? "stairs"
                        : so.kind == hal::sim::Surface::kBox    ? "boxes"
                        : so.kind == hal::sim::Surface::kRecess ? "recesses"
                                                                : "walls";
-    throw ConfigError(world + ": robot.start: expected a start pose where the robot's footprint (" +
+    throw ConfigError(key + ": expected " + what_pose + " where the robot's footprint (" +
                       fmt_num(mc.robot.base.length) + " x " + fmt_num(mc.robot.base.width) +
                       " m) is clear, it overlaps " + what + "[" + std::to_string(so.item) + "]");
+  };
+  require_clear(mc.world.start, world + ": robot.start", "a start pose");
+  for (std::size_t i = 0; i < mc.faults.size(); ++i) {
+    const FaultConfig& f = mc.faults[i];
+    if (f.kind != FaultKind::kKidnap && f.kind != FaultKind::kSetPose) continue;
+    require_clear({f.jump[0], f.jump[1], f.jump[2]},
+                  path + ": mission.faults[" + std::to_string(i) +
+                      (f.kind == FaultKind::kKidnap ? "].to" : "].pose"),
+                  "a pose");
   }
   return mc;
 }

@@ -101,6 +101,32 @@ void write_faults(JsonWriter& j, const Parts& p) {
                    : "wheel odometry jumped; the localizer did not follow it, the scan match "
                      "kept the pose";
         break;
+      case FaultKind::kKidnap: {
+        // On a prior map: a check's global search finds the robot elsewhere (its scans fit a
+        // look-alike place less well), or no scan fits any more and the health monitor's
+        // localization watch stops the robot until the search has found it.
+        const EventRecord* lost = first_event(
+            log, EventKind::kSensorStale, began,
+            [](const EventRecord& e) { return std::string_view(e.subject) == "localization"; });
+        const EventRecord* found = first_event(log, EventKind::kRelocalised, began);
+        detected = lost != nullptr && (found == nullptr || lost->at < found->at) ? lost : found;
+        what = !p.localization_task.on_prior
+                   ? "not detectable without a prior map (SLAM maps on where it is)"
+               : detected == lost ? "lost on the prior map: stopped until it was found again"
+                                  : "the check's whole-map search found the robot elsewhere: "
+                                    "relocalised";
+        break;
+      }
+      case FaultKind::kSetPose:
+        // The operator's pose: taken when the scan fitted near it.
+        detected = first_event(log, EventKind::kRelocalised, began, [](const EventRecord& e) {
+          return std::string_view(e.subject) == "operator";
+        });
+        what = !p.localization_task.on_prior
+                   ? "no prior map: refused (SLAM maps from where it started)"
+               : detected != nullptr ? "the scan fitted near the operator's pose: relocalised there"
+                                     : "the scan did not fit near the operator's pose: not taken";
+        break;
       case FaultKind::kCanBusOff:
         detected = first_event(log, EventKind::kBusOff, began);
         what = "bus-off seen; drives lost their host heartbeat and stopped, reconfigured after";
@@ -139,6 +165,15 @@ void write_faults(JsonWriter& j, const Parts& p) {
     }
     j.field("detected", detected != nullptr);
     if (detected != nullptr) j.field("detected_s", seconds(p, detected->at));
+    if (f.kind == FaultKind::kKidnap) {
+      const EventRecord* found = first_event(log, EventKind::kRelocalised, began);
+      j.field("relocalised", found != nullptr);
+      if (found != nullptr) {
+        j.field("relocalised_s", seconds(p, found->at));
+        j.field("relocalised_by", found->subject);
+        j.field("relocalised_m", found->value);
+      }
+    }
     // The stop it caused: a latched safe stop (quick stop, resumed by an explicit enable) or a
     // soft stop (deceleration, resumed when the cause cleared).
     bool latched = false;
@@ -262,11 +297,20 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("bad_fits", c.bad_fits);
     j.field("global_searches", c.global_searches);
     j.field("relocalisations", c.relocalisations);
+    j.field("checks", c.verifications);
+    j.field("check_corrections", c.corrections);
+    j.field("failed_searches", c.failed_searches);
+    j.field("ambiguous_searches", c.ambiguous_searches);
+    j.field("operator_poses", c.operator_poses);
+    j.field("refused_poses", c.refused_hints);
+    j.field("lost_scans", c.lost_scans);
     j.field("odometry_jumps", c.odom_jumps);
     j.field("odometry_glitches_between_scans", lt.pose.glitches());
     j.field("empty_scans", c.empty_scans);
     j.field("localized", lt.prior.localized());
     task_fields();
+    j.field("search_slices", k.background_slices);
+    j.field("max_search_slice_ms", k.max_background_ms);
     j.field("memory_bytes", static_cast<std::uint64_t>(lt.localizer_bytes() + lt.arena.bytes()));
   } else if (p.slam_on) {
     const perception::SlamCounters& c = lt.slam.counters();

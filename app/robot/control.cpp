@@ -130,7 +130,7 @@ std::size_t handle_request(ControlPort& port, const char* line, std::size_t len,
   const std::size_t n = split(buf, w, std::size(w));
   auto bad = [&](const char* why) {
     port.malformed.fetch_add(1, std::memory_order_relaxed);
-    r.add("error: %s (status | enable | stop | goal X Y YAW | cancel)\n", why);
+    r.add("error: %s (status | enable | stop | goal X Y YAW | cancel | pose X Y YAW)\n", why);
     return r.len;
   };
   if (n == 0) return bad("empty request");
@@ -143,12 +143,35 @@ std::size_t handle_request(ControlPort& port, const char* line, std::size_t len,
   } else if (cmd == "stop" && n == 1) {
     port.drive->request_stop();
     r.add("stop requested (a latched safe stop; `enable` resumes)\n");
-  } else if (cmd == "goal") {
+  } else if (cmd == "goal" || cmd == "pose") {
     double x = 0, y = 0, yaw = 0;
-    if (n != 4) return bad("goal needs X Y YAW");
+    if (n != 4) return bad(cmd == "goal" ? "goal needs X Y YAW" : "pose needs X Y YAW");
     if (!number(w[1], -1e4, 1e4, x) || !number(w[2], -1e4, 1e4, y) ||
         !number(w[3], -2 * M_PI, 2 * M_PI, yaw)) {
-      return bad("goal needs X and Y in metres (|v| <= 1e4) and YAW in radians (|v| <= 2 pi)");
+      return bad(
+          cmd == "goal"
+              ? "goal needs X and Y in metres (|v| <= 1e4) and YAW in radians (|v| <= 2 pi)"
+              : "pose needs X and Y in metres (|v| <= 1e4) and YAW in radians (|v| <= 2 pi)");
+    }
+    if (cmd == "pose") {
+      if (port.pose == nullptr) {
+        port.refused.fetch_add(1, std::memory_order_relaxed);
+        r.add(
+            "error: no prior map: the robot sets its pose only on a map (strider run --map, "
+            "mission.map); SLAM maps from where it started\n");
+        return r.len;
+      }
+      if (!port.pose->post(x, y, yaw)) {
+        port.refused.fetch_add(1, std::memory_order_relaxed);
+        r.add("error: another pose is being set; try again\n");
+        return r.len;
+      }
+      r.add(
+          "pose set x=%.3f y=%.3f yaw=%.3f: the next scan is searched for near it and the "
+          "robot put where it fits\n",
+          x, y, yaw);
+      r.add("ok\n");
+      return r.len;
     }
     if (port.goal_status == nullptr) {
       port.refused.fetch_add(1, std::memory_order_relaxed);

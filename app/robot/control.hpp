@@ -7,7 +7,7 @@
 //
 // Protocol: one request line per connection, one reply (lines ending in "\n", the last one
 // "ok" or "error: WHY"):
-//   status | enable | stop | goal X Y YAW | cancel
+//   status | enable | stop | goal X Y YAW | cancel | pose X Y YAW
 #include <atomic>
 #include <cstdint>
 #include <string>
@@ -25,6 +25,37 @@ struct DriveTask;
 struct GoalRequest {
   double x = 0, y = 0, yaw = 0;
   std::uint8_t cancel = 0;  // 1: cancel every goal instead
+};
+
+// The operator's pose for the robot on its prior map (`strider ctl pose`, a mission's
+// set_pose): the newest one wins. Any thread may post (a second writer at the same moment is
+// refused, not waited for); the localization task takes it.
+struct PoseRequest {
+  double x = 0, y = 0, yaw = 0;
+  std::uint64_t id = 0;  // 0: none yet
+};
+class PoseMailbox {
+ public:
+  [[nodiscard]] bool post(double x, double y, double yaw) {
+    if (writing_.test_and_set(std::memory_order_acquire)) return false;
+    slot_.store(PoseRequest{x, y, yaw, next_id_++});
+    writing_.clear(std::memory_order_release);
+    return true;
+  }
+  // The localization task only: true with a request newer than the last one taken.
+  [[nodiscard]] bool take(PoseRequest& out) {
+    const PoseRequest r = slot_.load();
+    if (r.id == 0 || r.id == taken_) return false;
+    taken_ = r.id;
+    out = r;
+    return true;
+  }
+
+ private:
+  core::SeqLock<PoseRequest> slot_;
+  std::atomic_flag writing_ = ATOMIC_FLAG_INIT;
+  std::uint64_t next_id_ = 1;  // under writing_
+  std::uint64_t taken_ = 0;    // the taker's
 };
 
 // The drive side of the robot, as the control cycle last saw it.
@@ -66,6 +97,7 @@ struct ControlPort {
   const core::SeqLock<DriveStatus>* drive_status = nullptr;
   const core::SeqLock<SensorStatus>* sensor_status = nullptr;
   const core::SeqLock<GoalStatus>* goal_status = nullptr;  // nullptr: route mode
+  PoseMailbox* pose = nullptr;  // nullptr: no prior map (SLAM maps from where it started)
   const char* mission = "";
   const char* backend = "";
   std::atomic<std::uint64_t> requests{0}, refused{0}, malformed{0};

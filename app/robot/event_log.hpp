@@ -16,6 +16,7 @@ enum class EventKind : std::uint8_t {
   kSensorRecovered,  // subject: sensor
   kMalformedScan,    // subject: sensor; first of a run of scans with impossible ranges
   kPoseJump,         // value: metres of disagreement with wheel odometry
+  kRelocalised,      // subject: lost | check; value: metres the estimate moved (prior map)
   kBusOff,
   kBusRecovered,
   kDriveLost,         // value: node id
@@ -54,6 +55,8 @@ inline const char* event_name(EventKind k) {
       return "malformed_scan";
     case EventKind::kPoseJump:
       return "pose_jump";
+    case EventKind::kRelocalised:
+      return "relocalised";
     case EventKind::kBusOff:
       return "can_bus_off";
     case EventKind::kBusRecovered:

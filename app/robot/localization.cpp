@@ -104,6 +104,15 @@ bool LocalizationTask::localize_on(const perception::GridView& codes, core::Erro
   lp.min_track_score = sp.min_local_score;
   lp.max_speed = sp.max_speed;
   lp.max_turn_rate = sp.max_turn_rate;
+  // The whole-map search (lost, or checking the tracked pose) runs in slices of headings in
+  // the background task (run_background), not in one long call on the scan path; a lost
+  // robot stands meanwhile (the health monitor's localization watch).
+  lp.search_in_background = true;
+  // Finer sectors on larger maps, so a slice stays within the slot's budget up to about 2.3 M
+  // cells (docs/localization.md).
+  const perception::SearchSlicing slicing = perception::search_slicing(codes);
+  lp.global_sectors = slicing.sectors;
+  sectors_per_slice = slicing.per_slice;
   if (!prior.init(lp, codes)) {
     error.set("init: localization: the prior map's localizer does not fit");
     return false;
@@ -134,6 +143,11 @@ void LocalizationTask::run(core::TimeNs now) {
     if (have) ++counters.behind_skipped;
     have = true;
   }
+  if (on_prior) {
+    // The operator's pose: searched for on the next scan the localizer takes.
+    PoseRequest rq;
+    if (pose_requests.take(rq)) prior.set_hint({rq.x, rq.y, rq.yaw});
+  }
   if (have) {
     if (odom_history.size() == 0) {
       ++counters.no_odometry;  // before the drives report: nothing to seed the match with
@@ -148,11 +162,15 @@ void LocalizationTask::run(core::TimeNs now) {
                           std::hypot(moved.x, moved.y) < sp.still_distance &&
                           std::fabs(moved.yaw) < sp.still_angle;
     const core::TimeNs since = scan.stamp - last_matched_;
-    if (last_matched_ >= 0 && (since < min_interval || (standing && since < kStillRecheck))) {
+    // A lost robot's every scan goes to the localizer: each carries a slice of its search.
+    const bool lost = on_prior && !prior.localized();
+    if (!lost && last_matched_ >= 0 &&
+        (since < min_interval || (standing && since < kStillRecheck))) {
       // Not matched: the last estimate moved by the odometry since (what MapPose gives).
       ++(since < min_interval ? counters.rate_skipped : counters.still_skipped);
       const core::Pose2 held = compose(last_estimate_, moved);
       pose.publish(last_estimate_, last_odom_, scan.stamp);
+      if (fitted_) localized_stamp = scan.stamp;  // as localized as at the last match
       if (!samples.push_back({scan.stamp, held, compose(pose_start, odom_now)})) {
         ++samples_dropped;
       }
@@ -176,7 +194,10 @@ void LocalizationTask::run(core::TimeNs now) {
         prior.set_pose(compose(pose_start, ls.odom));
         have_origin = true;
       }
+      const std::uint64_t fits = prior.counters().tracked + prior.counters().relocalisations;
       map_pose = prior.add_scan(ls).pose;  // while lost: the odometry carries it
+      fitted_ = prior.counters().tracked + prior.counters().relocalisations != fits;
+      if (fitted_) localized_stamp = scan.stamp;
     } else {
       const perception::ScanResult r = slam.add_scan(ls);
       if (!have_origin) {
@@ -208,8 +229,27 @@ void LocalizationTask::run(core::TimeNs now) {
 }
 
 void LocalizationTask::run_background(core::TimeNs now) {
-  (void)now;
-  if (on_prior) return;  // nothing to close: the prior map is fixed
+  if (on_prior) {
+    // Nothing to close on a fixed map: this slot carries the global search's slices.
+    if (!prior.searching()) return;
+    const core::TimeNs t0 = cpu_clock->now();
+    const core::Pose2 before = prior.pose();
+    if (prior.search_step(sectors_per_slice) && events != nullptr) {
+      // Found again: after being lost, or a check's search found it elsewhere (kidnapped).
+      const core::Pose2 d = between(before, prior.pose());
+      const perception::SearchKind kind = prior.search_kind();
+      events->record(now, EventKind::kRelocalised,
+                     kind == perception::SearchKind::kHint    ? "operator"
+                     : kind == perception::SearchKind::kCheck ? "check"
+                                                              : "lost",
+                     std::hypot(d.x, d.y));
+    }
+    const double ms = core::to_seconds(cpu_clock->now() - t0) * 1e3;
+    ++counters.background_slices;
+    counters.background_ms += ms;
+    counters.max_background_ms = std::max(counters.max_background_ms, ms);
+    return;
+  }
   const core::TimeNs t0 = cpu_clock->now();
   (void)slam.run_background(false, searches_per_cycle);
   const double ms = core::to_seconds(cpu_clock->now() - t0) * 1e3;

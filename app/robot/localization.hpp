@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "control.hpp"
 #include "event_log.hpp"
 #include "strider/core/arena.hpp"
 #include "strider/core/error_text.hpp"
@@ -104,7 +105,16 @@ struct LocalizationTask {
   core::Pose2 last_estimate_{};     // the newest scan's map-frame estimate
   core::TimeNs last_matched_ = -1;  // the newest matched scan's stamp
   core::TimeNs odom_stamp_ = -1;    // the newest odometry reading's (its measurement time)
-  Counters counters;                // localization thread only
+  // On a prior map: the newest scan at which the robot knew where it was (a scan that fitted,
+  // or one not matched while it stood or between rate-limited matches). The health monitor
+  // watches it: lost (a kidnapping, a map that no longer fits), the robot stops until the
+  // global search has found it again.
+  core::TimeNs localized_stamp = -1;
+  static constexpr core::TimeNs kLostAfter = 500'000'000;  // the health watch's age
+  int sectors_per_slice = 2;  // of the global search's sectors, per background slice (10 Hz)
+  PoseMailbox pose_requests;  // the operator's pose on the prior map (strider ctl pose)
+  bool fitted_ = false;       // the newest matched scan fitted the prior map
+  Counters counters;          // localization thread only
   // scan_ingest's side: scans it could not queue (the localizer fell behind).
   std::atomic<std::uint64_t> queue_full{0};
   std::atomic<std::uint64_t> offered{0};

@@ -91,7 +91,9 @@ TaskFn bind_localize(Runtime::Parts& p) {
                     : bind_task<LocalizationTask, &LocalizationTask::run>(p.localization_task);
 }
 TaskFn bind_loop_closure(Runtime::Parts& p) {
-  return !p.slam_on || !p.localization_task.slam_params().loop_closure
+  // On a prior map the slot carries the global search, whatever loop_closure says.
+  const LocalizationTask& lt = p.localization_task;
+  return !p.slam_on || (!lt.slam_params().loop_closure && !lt.on_prior)
              ? TaskFn{}
              : bind_task<LocalizationTask, &LocalizationTask::run_background>(p.localization_task);
 }
@@ -258,6 +260,9 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   AssemblyTargets targets;
   targets.events = &p.events;
   targets.nav = &p.nav_task;
+  PoseMailbox* pose_box =
+      p.slam_on && p.localization_task.on_prior ? &p.localization_task.pose_requests : nullptr;
+  targets.pose = pose_box;
   targets.drive = &d;
   targets.drives = p.can_task.drives;
   if (!p.backend->connect(targets, error)) return false;
@@ -271,6 +276,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   p.control.drive_status = &d.status_out;
   p.control.sensor_status = &p.health_task.status_out;
   p.control.goal_status = p.goals_mode ? &p.planning_task.goal_out : nullptr;
+  p.control.pose = pose_box;
   p.control.mission = config_.name.c_str();
   p.control.backend = p.backend->name();
   if (p.goals_mode) p.planning_task.requests = &p.control.goals;
@@ -309,6 +315,10 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   }
   p.health_task.watch("imu", &p.imu_task.last_stamp,
                       core::from_seconds(5.0 / rc.imu.rate_hz) + core::from_ms(10));
+  if (p.slam_on && p.localization_task.on_prior) {
+    p.health_task.watch("localization", &p.localization_task.localized_stamp,
+                        LocalizationTask::kLostAfter);
+  }
 
   return p.scheduler.configure(core::from_us(config_.params.base_tick_us), p.groups,
                                {p.tasks, p.task_count}, error);
@@ -373,7 +383,9 @@ bool Runtime::init_localization(hal::PoseSource*& pose, ErrorText& error) {
         if (!load_map_server(config_.map_file, loaded, error)) return false;
         codes.resize(loaded.cells.size());
         perception::trinary_to_codes(loaded.cells.data(), loaded.nx, loaded.ny,
-                                     perception::kMapOccupied, perception::kMapFree, codes.data());
+                                     perception::kMapOccupied, perception::kMapFree,
+                                     loaded.resolution, perception::LocalizerParams{}.field_sigma,
+                                     codes.data());
         view = {codes.data(),      loaded.nx,       loaded.ny,
                 loaded.resolution, loaded.origin_x, loaded.origin_y};
       }

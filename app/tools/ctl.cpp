@@ -17,7 +17,7 @@ namespace strider::app {
 namespace {
 
 constexpr const char* kCtlUsage =
-    "usage: strider ctl SOCKET status | enable | stop | goal X Y YAW | cancel\n"
+    "usage: strider ctl SOCKET status | enable | stop | goal X Y YAW | cancel | pose X Y YAW\n"
     "\n"
     "Talks to a running robot through its control socket (the robot file's control.socket):\n"
     "  status          every device, the safety chain, the pose and the goals\n"
@@ -25,6 +25,9 @@ constexpr const char* kCtlUsage =
     "  stop            a latched safe stop: quick stop on every drive until the next enable\n"
     "  goal X Y YAW    queue a goal in the map frame (metres, radians)\n"
     "  cancel          end the goal in progress and every queued one; the robot holds\n"
+    "  pose X Y YAW    where the robot is on its prior map (metres, radians; within 1 m and\n"
+    "                  0.5 rad): a lost robot, or one in a look-alike place, is searched for\n"
+    "                  near it and put where its scan fits\n"
     "Prints the robot's reply. Exit code 0 when it ends in \"ok\", 1 otherwise (including a\n"
     "socket that cannot be reached), 2 for bad usage.\n";
 

@@ -117,21 +117,11 @@ bool set_param(perception::SlamParams& p, std::string_view kv) {
 }
 
 bool write_trinary(const std::string& dir, const perception::Slam2D& slam, ErrorText& error) {
-  perception::Slam2D::MapImage info = slam.map_extent(0.05);
-  const std::size_t n =
-      static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height);
-  if (n == 0) {
+  perception::Slam2D::MapImage info{};
+  const std::vector<std::uint8_t> cells = trinary_map(slam, info);
+  if (cells.empty()) {
     error.set("no map to write");
     return false;
-  }
-  std::vector<std::int8_t> prob(n);
-  slam.render(info, prob.data(), n);
-  std::vector<std::uint8_t> cells(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cells[i] = prob[i] < 0     ? perception::kMapUnknown
-               : prob[i] >= 65 ? perception::kMapOccupied
-               : prob[i] <= 19 ? perception::kMapFree
-                               : perception::kMapUnknown;
   }
   return write_map_server_cells(cells.data(), info.width, info.height, info.resolution,
                                 info.origin_x, info.origin_y, dir, "map", error);
@@ -158,11 +148,12 @@ int localize_on_map(const CarmenLog& log, const std::string& map_file, const std
     return 2;
   }
   std::vector<std::uint8_t> codes(map.cells.size());
+  perception::LocalizerParams params;
   perception::trinary_to_codes(map.cells.data(), map.nx, map.ny, perception::kMapOccupied,
-                               perception::kMapFree, codes.data());
+                               perception::kMapFree, map.resolution, params.field_sigma,
+                               codes.data());
   const perception::GridView view{codes.data(),   map.nx,       map.ny,
                                   map.resolution, map.origin_x, map.origin_y};
-  perception::LocalizerParams params;
   params.max_points = std::max<std::size_t>(max_beams, 8);
   auto loc = std::make_unique<perception::MapLocalizer>();
   if (!loc->init(params, view)) {
@@ -188,11 +179,12 @@ int localize_on_map(const CarmenLog& log, const std::string& map_file, const std
   const perception::LocalizerCounters& c = loc->counters();
   std::fprintf(out,
                "localize localized=%zu tracked=%llu bad_fits=%llu global_searches=%llu "
-               "relocalisations=%llu empty=%llu odom_jumps=%llu\n",
+               "relocalisations=%llu ambiguous=%llu empty=%llu odom_jumps=%llu\n",
                localized, static_cast<unsigned long long>(c.tracked),
                static_cast<unsigned long long>(c.bad_fits),
                static_cast<unsigned long long>(c.global_searches),
                static_cast<unsigned long long>(c.relocalisations),
+               static_cast<unsigned long long>(c.ambiguous_searches),
                static_cast<unsigned long long>(c.empty_scans),
                static_cast<unsigned long long>(c.odom_jumps));
   std::fprintf(out, "slam scans=%zu ms_per_scan=%.3f loop_closures=0\n", log.scans.size(),
@@ -201,6 +193,23 @@ int localize_on_map(const CarmenLog& log, const std::string& map_file, const std
 }
 
 }  // namespace
+
+std::vector<std::uint8_t> trinary_map(const perception::Slam2D& slam,
+                                      perception::Slam2D::MapImage& info) {
+  info = slam.map_extent(0.05);
+  const std::size_t n =
+      static_cast<std::size_t>(info.width) * static_cast<std::size_t>(info.height);
+  std::vector<std::int8_t> prob(n);
+  if (n > 0) slam.render(info, prob.data(), n);
+  std::vector<std::uint8_t> cells(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cells[i] = prob[i] < 0     ? perception::kMapUnknown
+               : prob[i] >= 65 ? perception::kMapOccupied
+               : prob[i] <= 19 ? perception::kMapFree
+                               : perception::kMapUnknown;
+  }
+  return cells;
+}
 
 int cmd_slam(int argc, const char* const* argv, std::FILE* out, std::FILE* err) {
   std::string log_file, out_dir, map_file;

@@ -5,8 +5,14 @@
 #include <vector>
 
 #include "strider/core/geometry.hpp"
+#include "strider/perception/slam2d.hpp"
 
 namespace strider::app {
+
+// The estimator's map as a map_server trinary image (kMapOccupied / kMapFree / kMapUnknown,
+// rows from the bottom), 0.05 m cells; `info` its extent. Empty when there is no map yet.
+[[nodiscard]] std::vector<std::uint8_t> trinary_map(const perception::Slam2D& slam,
+                                                    perception::Slam2D::MapImage& info);
 
 int cmd_slam(int argc, const char* const* argv, std::FILE* out, std::FILE* err);
 int cmd_eval_slam(int argc, const char* const* argv, std::FILE* out, std::FILE* err);

@@ -7,28 +7,47 @@
 namespace strider::perception {
 
 void trinary_to_codes(const std::uint8_t* trinary, int width, int height, std::uint8_t occupied,
-                      std::uint8_t free, std::uint8_t* codes) {
+                      std::uint8_t free, double resolution, double sigma, std::uint8_t* codes) {
   const auto w = static_cast<std::size_t>(width);
   const std::uint8_t top = probability_code(kMaxProbability);
-  const std::uint8_t half = probability_code(0.5F);
   const std::uint8_t low = probability_code(kMinProbability);
   for (std::size_t i = 0; i < w * static_cast<std::size_t>(height); ++i) {
     codes[i] = trinary[i] == occupied ? top : trinary[i] == free ? low : 0;
+  }
+  // The likelihood field: around each wall cell the probability falls off with the distance
+  // (a Gaussian of sigma), out to three sigma. A map made by SLAM has its walls a cell or two
+  // off here and there; the true pose must still score above a look-alike place's.
+  const int reach = std::max(1, static_cast<int>(std::ceil(3.0 * sigma / resolution)));
+  std::uint8_t ring[16][16];  // by |dx|, |dy| (reach at most 15 cells)
+  const int r = std::min(reach, 15);
+  for (int dy = 0; dy <= r; ++dy) {
+    for (int dx = 0; dx <= r; ++dx) {
+      const double d = resolution * std::hypot(dx, dy);
+      const double p = kMaxProbability * std::exp(-0.5 * d * d / (sigma * sigma));
+      ring[dy][dx] = p > kMinProbability ? probability_code(static_cast<float>(p)) : 0;
+    }
   }
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       if (trinary[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] != occupied)
         continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+      for (int dy = -r; dy <= r; ++dy) {
+        const int ny = y + dy;
+        if (ny < 0 || ny >= height) continue;
+        for (int dx = -r; dx <= r; ++dx) {
+          const int nx = x + dx;
+          if (nx < 0 || nx >= width) continue;
           std::uint8_t& c = codes[static_cast<std::size_t>(ny) * w + static_cast<std::size_t>(nx)];
-          c = std::max(c, half);
+          c = std::max(c, ring[std::abs(dy)][std::abs(dx)]);
         }
       }
     }
   }
+}
+
+SearchSlicing search_slicing(const GridView& map) {
+  const double cells = static_cast<double>(map.width) * static_cast<double>(map.height);
+  return cells > 0.6e6 ? SearchSlicing{64, 1} : SearchSlicing{32, 2};
 }
 
 bool MapLocalizer::init(const LocalizerParams& p, const GridView& map) {
@@ -39,7 +58,14 @@ bool MapLocalizer::init(const LocalizerParams& p, const GridView& map) {
   auto* copy = arena_.allocate<std::uint8_t>(cells);
   points_ = arena_.allocate<Point2f>(p.max_points);
   sparse_ = arena_.allocate<Point2f>(p.max_points);
-  if (copy == nullptr || points_ == nullptr || sparse_ == nullptr) return false;
+  snapshot_ = arena_.allocate<Point2f>(p.max_points);
+  if (copy == nullptr || points_ == nullptr || sparse_ == nullptr || snapshot_ == nullptr) {
+    return false;
+  }
+  if (p.global_sectors < 1 || p.global_sectors > kMaxSectors || p.hint_sectors < 1 ||
+      p.hint_sectors > kMaxSectors || p.sectors_per_scan < 0 || p.global_every < 1) {
+    return false;
+  }
   std::memcpy(copy, map.cells, cells);
   map_ = map;
   map_.cells = copy;
@@ -61,26 +87,145 @@ bool MapLocalizer::init(const LocalizerParams& p, const GridView& map) {
   return ok;
 }
 
-bool MapLocalizer::global_search(std::size_t n, const core::Pose2& odom_pose) {
-  ++counters_.global_searches;
-  // The whole map, every heading: centred on the map, the window reaching every corner.
+void MapLocalizer::search_sectors(int first, int last) {
+  // The whole map, centred on it, the window reaching every corner, a sector of headings; or
+  // the hint's window, its headings split as many ways.
   const double half_w = 0.5 * map_.width * map_.resolution,
                half_h = 0.5 * map_.height * map_.resolution;
-  const core::Pose2 centre{map_.origin_x + half_w, map_.origin_y + half_h, 0.0};
-  SearchWindow w;
-  w.linear = std::max(half_w, half_h);
-  w.angular = 3.14159265358979323846;
-  w.step_range = 10.0;
+  const double pi = 3.14159265358979323846;
+  Search& q = search_;
+  const bool hint = q.kind == SearchKind::kHint;
+  const double sector =
+      hint ? 2.0 * p_.hint_angular / p_.hint_sectors : 2.0 * pi / p_.global_sectors;
+  const double first_heading = hint ? q.tracked.yaw - p_.hint_angular : -pi;
   std::size_t m = 0;
-  const std::size_t stride = std::max<std::size_t>(1, n / p_.global_points);
-  for (std::size_t i = 0; i < n && m < p_.global_points; i += stride) sparse_[m++] = points_[i];
-  const SearchResult r = global_.search_bnb(pyramid_, sparse_, m, centre, w, p_.min_global_score);
-  (void)odom_pose;
-  if (!r.found) return false;
-  const RefineResult rr =
-      refine_pose(map_, points_, n, r.pose, r.pose, RefineWeights{1.0, 0.1, 0.1});
-  if (!finite(rr.pose) || match_score(map_, points_, n, rr.pose) < p_.min_track_score) return false;
-  pose_ = rr.pose;
+  const std::size_t stride = std::max<std::size_t>(1, q.n / p_.global_points);
+  for (std::size_t i = 0; i < q.n && m < p_.global_points; i += stride) sparse_[m++] = snapshot_[i];
+  for (int k = first; k < last; ++k) {
+    const double heading = first_heading + (k + 0.5) * sector;
+    const core::Pose2 centre =
+        hint ? core::Pose2{q.tracked.x, q.tracked.y, heading}
+             : core::Pose2{map_.origin_x + half_w, map_.origin_y + half_h, heading};
+    SearchWindow w;
+    w.linear = hint ? p_.hint_linear : std::max(half_w, half_h);
+    w.angular = 0.5 * sector;
+    w.step_range = 10.0;
+    // Each sector's best is kept if it comes near the best so far: branch and bound prunes
+    // by that, and the final choice (on every point of the scan) weighs the close ones. Near
+    // an operator's pose a poorer fit is still taken (the operator has ruled out elsewhere).
+    const float least = hint ? p_.min_track_score : p_.min_global_score;
+    const float floor = q.best.found ? std::max(q.best.score - p_.rival_window, least) : least;
+    const SearchResult r = global_.search_bnb(pyramid_, sparse_, m, centre, w, floor);
+    sector_best_[k] = r;
+    if (r.found && (!q.best.found || r.score > q.best.score)) q.best = r;
+  }
+}
+
+bool MapLocalizer::finish_search() {
+  ++counters_.global_searches;
+  Search& q = search_;
+  q.active = false;
+  // The sectors' candidates near the top, refined and scored on the whole scan: the best, and
+  // the best of those elsewhere (a look-alike place).
+  core::Pose2 best{};
+  float best_score = 0.0F, rival = 0.0F;
+  bool found = false;
+  core::Pose2 refined[kMaxSectors];
+  float score[kMaxSectors];
+  const int count = sectors();
+  // The few best sectors only (a corridor has many alike): each refinement costs about as much
+  // as a sector's search.
+  int order[kMaxSectors];
+  int candidates = 0;
+  for (int k = 0; k < count; ++k) {
+    score[k] = 0.0F;
+    const SearchResult& r = sector_best_[k];
+    if (r.found && r.score >= q.best.score - p_.rival_window) order[candidates++] = k;
+  }
+  const int refine_count = std::min(candidates, kMaxRefined);
+  std::partial_sort(order, order + refine_count, order + candidates,
+                    [&](int a, int b) { return sector_best_[a].score > sector_best_[b].score; });
+  for (int i = 0; i < refine_count; ++i) {
+    const int k = order[i];
+    const SearchResult& r = sector_best_[k];
+    const RefineResult rr =
+        refine_pose(map_, snapshot_, q.n, r.pose, r.pose, RefineWeights{1.0, 0.1, 0.1});
+    if (!finite(rr.pose)) continue;
+    refined[k] = rr.pose;
+    score[k] = match_score(map_, snapshot_, q.n, rr.pose);
+    if (score[k] > best_score) {
+      best_score = score[k];
+      best = rr.pose;
+      found = true;
+    }
+  }
+  for (int k = 0; k < count; ++k) {
+    if (score[k] > 0.0F && !near(refined[k], best)) rival = std::max(rival, score[k]);
+  }
+  const bool hint = q.kind == SearchKind::kHint, verify = q.kind == SearchKind::kCheck;
+  if (!found || best_score < p_.min_track_score) {
+    ++(hint ? counters_.refused_hints : counters_.failed_searches);
+    return false;
+  }
+  const float tracked = verify ? match_score(map_, snapshot_, q.n, q.tracked) : 0.0F;
+  if (hint) {
+    ++counters_.operator_poses;  // the operator's word settles a look-alike
+  } else if (rival > best_score - p_.ambiguity_margin) {
+    // Two places fit about as well: neither is taken (a wrong one would send the robot
+    // somewhere it is not); lost, the robot stays stopped and the next scan searches again.
+    // A check whose look-alikes both fit clearly better than the tracked pose has shown that
+    // pose wrong: the robot is lost.
+    ++counters_.ambiguous_searches;
+    if (verify && !near(q.tracked, best) && best_score >= tracked + p_.verify_margin) {
+      localized_ = false;
+      bad_run_ = 0;
+    }
+    return false;
+  }
+  if (verify) {
+    // The tracked pose stands unless the map's best fits the same scan clearly better and
+    // lies elsewhere (close by, tracking already has it).
+    if (near(q.tracked, best) || best_score < tracked + p_.verify_margin) return false;
+    ++counters_.corrections;
+  }
+  // Where the searched scan was taken, moved by what the odometry saw since.
+  pose_ = compose(best, have_odom_ ? between(q.odom, last_odom_) : core::Pose2{});
+  return true;
+}
+
+bool MapLocalizer::near(const core::Pose2& a, const core::Pose2& b) const {
+  const core::Pose2 d = between(a, b);
+  return std::hypot(d.x, d.y) <= p_.verify_distance &&
+         std::fabs(core::wrap_angle(d.yaw)) <= p_.verify_angle;
+}
+
+void MapLocalizer::start_search(std::size_t n, SearchKind kind) {
+  std::copy(points_, points_ + n, snapshot_);
+  search_ = Search{true,          kind, 0, n, last_odom_, kind == SearchKind::kHint ? hint_ : pose_,
+                   SearchResult{}};
+  if (kind == SearchKind::kCheck) ++counters_.verifications;
+}
+
+bool MapLocalizer::search_step(int max_sectors) {
+  return search_.active && max_sectors > 0 && continue_search(max_sectors);
+}
+
+bool MapLocalizer::continue_search(int max_sectors) {
+  Search& q = search_;
+  const int count = sectors();
+  if (q.next_sector < count) {
+    const int last = max_sectors > 0 ? std::min(count, q.next_sector + max_sectors) : count;
+    search_sectors(q.next_sector, last);
+    q.next_sector = last;
+    // In slices, the candidates' refinement is a slice of its own.
+    if (max_sectors > 0) return false;
+  }
+  if (!finish_search()) return false;
+  localized_ = true;
+  bad_run_ = 0;
+  lost_scans_ = 0;
+  score_level_ = 0.0F;
+  ++counters_.relocalisations;
   return true;
 }
 
@@ -118,16 +263,26 @@ LocalizeResult MapLocalizer::add_scan(const LaserScan& scan) {
     out.localized = localized_;
     return out;
   }
+  if (hint_pending_) {
+    // The operator's pose, searched for on this scan (in the background, or below).
+    hint_pending_ = false;
+    start_search(n, SearchKind::kHint);
+  }
   if (!localized_) {
-    // Lost: the global search every few scans (it takes a good part of a second on a
-    // building-sized map); odometry carries the pose in between.
-    if (lost_scans_++ % static_cast<std::uint64_t>(p_.global_every) == 0 &&
-        global_search(n, scan.odom)) {
-      lost_scans_ = 0;
-      localized_ = true;
-      bad_run_ = 0;
-      ++counters_.relocalisations;
+    ++counters_.lost_scans;
+    if (!search_.active || search_.kind == SearchKind::kCheck) {
+      // Whole searches take a good part of a second on a building-sized map: in one call
+      // every global_every scans, or in sectors over the scans that follow this one.
+      const bool start = p_.sectors_per_scan > 0 || p_.search_in_background ||
+                         lost_scans_ % static_cast<std::uint64_t>(p_.global_every) == 0;
+      ++lost_scans_;
+      if (start) {
+        start_search(n, SearchKind::kLost);
+      } else {
+        search_.active = false;
+      }
     }
+    if (search_.active && !p_.search_in_background) (void)continue_search(p_.sectors_per_scan);
     out.pose = pose_;
     out.localized = localized_;
     out.score = localized_ ? match_score(map_, points_, n, pose_) : 0.0F;
@@ -142,6 +297,16 @@ LocalizeResult MapLocalizer::add_scan(const LaserScan& scan) {
     pose_ = t.pose;
     bad_run_ = 0;
     ++counters_.tracked;
+    if (search_.active) {
+      if (!p_.search_in_background && continue_search(p_.sectors_per_scan)) {
+        out.score = match_score(map_, points_, n, pose_);  // moved
+      }
+    } else if ((score_level_ > 0.0F && out.score < p_.verify_drop * score_level_) ||
+               (p_.verify_every > 0 && ++since_verify_ >= p_.verify_every)) {
+      since_verify_ = 0;
+      start_search(n, SearchKind::kCheck);  // from the next scan on, beside the tracking
+    }
+    score_level_ = score_level_ > 0.0F ? 0.9F * score_level_ + 0.1F * out.score : out.score;
   } else {
     ++counters_.bad_fits;
     if (++bad_run_ >= p_.lost_after) localized_ = false;  // the next scan searches the map

@@ -2,7 +2,9 @@
 //   * ms per scan in all (matching, insertion, loop-closure search, optimisation) and of the
 //     real-time part alone (add_scan);
 //   * the Freiburg metric against the log's reference relations;
-//   * the real-time matcher on 1081-beam (Hokuyo UTM-30LX, 270 degrees) synthetic scans.
+//   * the real-time matcher on 1081-beam (Hokuyo UTM-30LX, 270 degrees) synthetic scans;
+//   * the prior-map global search as the robot runs it (background slices, cut as
+//     search_slicing cuts it) on this run's own map, from the log's 1000th scan.
 //   build/host/tests/bench/strider_bench_slam [--carmen FILE.clf --relations FILE]
 // Defaults to ../shared/data/slam/mit-csail.*. The last line is machine-readable.
 #include <algorithm>
@@ -18,6 +20,8 @@
 
 #include "carmen_log.hpp"
 #include "slam_cli.hpp"
+#include "strider/perception/map_localizer.hpp"
+#include "strider/perception/occupancy_map.hpp"
 #include "strider/perception/slam2d.hpp"
 
 namespace {
@@ -82,6 +86,51 @@ double hokuyo_matcher_ms() {
     }
   }
   return total / counted;
+}
+
+// The global search of a lost robot on the run's own map, sliced as the robot slices it: the
+// slices' worst and mean CPU time, how many, and how far the found pose lies from the SLAM's.
+struct SliceFigures {
+  int width = 0, height = 0, sectors = 0, per_slice = 0, slices = 0;
+  double max_ms = 0.0, mean_ms = 0.0, off_m = -1.0;
+};
+SliceFigures prior_search_slices(const perception::Slam2D& slam, const app::CarmenScan& scan,
+                                 const core::Pose2& slam_pose, std::size_t max_beams) {
+  SliceFigures f;
+  perception::Slam2D::MapImage info{};
+  const std::vector<std::uint8_t> cells = app::trinary_map(slam, info);
+  if (cells.empty()) return f;
+  std::vector<std::uint8_t> codes(cells.size());
+  perception::LocalizerParams lp;
+  lp.max_points = max_beams;
+  lp.search_in_background = true;
+  perception::trinary_to_codes(cells.data(), info.width, info.height, perception::kMapOccupied,
+                               perception::kMapFree, info.resolution, lp.field_sigma, codes.data());
+  const perception::GridView view{codes.data(),    info.width,    info.height,
+                                  info.resolution, info.origin_x, info.origin_y};
+  const perception::SearchSlicing cut = perception::search_slicing(view);
+  lp.global_sectors = cut.sectors;
+  auto loc = std::make_unique<perception::MapLocalizer>();
+  if (!loc->init(lp, view)) return f;
+  (void)loc->add_scan(app::to_laser_scan(scan));
+  double total = 0.0;
+  while (loc->searching()) {
+    const auto t0 = Clock::now();
+    (void)loc->search_step(cut.per_slice);
+    const double ms = ms_since(t0);
+    total += ms;
+    f.max_ms = std::max(f.max_ms, ms);
+    ++f.slices;
+  }
+  f.width = info.width;
+  f.height = info.height;
+  f.sectors = cut.sectors;
+  f.per_slice = cut.per_slice;
+  f.mean_ms = f.slices > 0 ? total / f.slices : 0.0;
+  if (loc->localized()) {
+    f.off_m = std::hypot(loc->pose().x - slam_pose.x, loc->pose().y - slam_pose.y);
+  }
+  return f;
 }
 
 }  // namespace
@@ -153,6 +202,14 @@ int main(int argc, char** argv) {
       "time:  %.3f ms per scan in all, %.3f real-time (add_scan); hokuyo 1081-beam add_scan %.3f "
       "ms\n",
       total_ms / n, realtime_ms / n, hokuyo);
+  if (log.scans.size() > 1000) {
+    const SliceFigures sf =
+        prior_search_slices(*slam, log.scans[1000], slam->pose_of(res[1000]), max_beams);
+    std::printf(
+        "prior-map search (%d x %d cells, %d sectors, %d per slice): %d slices, %.2f ms mean, "
+        "%.2f ms worst; found %.3f m from the SLAM's pose (-1: not found)\n",
+        sf.width, sf.height, sf.sectors, sf.per_slice, sf.slices, sf.mean_ms, sf.max_ms, sf.off_m);
+  }
   const perception::SlamCounters& sc = slam->counters();
   std::printf(
       "graph: %llu nodes, %llu optimisations, factor peak %llu entries (%.1f MB; %llu "

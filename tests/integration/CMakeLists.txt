@@ -39,6 +39,11 @@ if(NOT CMAKE_CROSSCOMPILING)
             ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/prior_map)
   set_tests_properties(cli.prior_map_mission PROPERTIES LABELS "integration;host-only"
     TIMEOUT 300 COST 40)
+  add_test(NAME cli.kidnap_mission
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kidnap_run.sh $<TARGET_FILE:strider>
+            ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/kidnap)
+  set_tests_properties(cli.kidnap_mission PROPERTIES LABELS "integration;host-only"
+    TIMEOUT 300 COST 40)
   add_test(NAME cli.slam
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slam_cli.sh $<TARGET_FILE:strider>
             ${CMAKE_CURRENT_BINARY_DIR}/slam_cli)

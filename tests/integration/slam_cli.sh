@@ -53,14 +53,21 @@ f = dict(kv.split("=") for kv in open(sys.argv[1]).read().split()[1:])
 assert f["unmatched"] == "0", f
 assert float(f["long_trans_m"]) < 0.05 and float(f["rot_deg"]) < 0.1, f  # odometry: 0.25 m, 0.41 deg
 PY
-# Localization on that map from the log's 200th scan: found, and on the same trajectory.
+# Localization on that map from the log's 200th scan: found within one search interval
+# (global_every, 10 scans: the first scan may see a view the room repeats, which is left
+# untaken), and on the same trajectory.
 "$strider" slam --carmen "$out/room.clf" --out "$out/loc" --map "$out/slam/map.yaml" --from-scan 200 > "$out/loc.txt"
-grep -Eq '^localize localized=270 ' "$out/loc.txt" || { echo "localize: $(cat "$out/loc.txt")"; exit 1; }
+python3 - "$out/loc.txt" <<'PY' || { echo "localize: $(cat "$out/loc.txt")"; exit 1; }
+import sys
+f = dict(kv.split("=") for kv in open(sys.argv[1]).readline().split()[1:])
+assert int(f["localized"]) >= 260 and int(f["relocalisations"]) >= 1, f
+PY
 python3 - "$out/slam/trajectory.txt" "$out/loc/trajectory.txt" <<'PY'
 import sys, math
 a = [list(map(float, l.split())) for l in open(sys.argv[1])][200:]
 b = [list(map(float, l.split())) for l in open(sys.argv[2])]
-worst = max(math.hypot(p[1]-q[1], p[2]-q[2]) for p, q in zip(a, b))
+# From the search that found it on (before it, the pose is the odometry's from nowhere).
+worst = max(math.hypot(p[1]-q[1], p[2]-q[2]) for p, q in list(zip(a, b))[10:])
 assert worst < 0.1, worst
 PY
 # A malformed line: its number, exit 2.

@@ -6,10 +6,14 @@
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "counting_allocator.hpp"
 #include "strider/app/config.hpp"
@@ -149,11 +153,13 @@ TEST(ZeroAllocation, RealtimeRateGroupThreadsAllocateNothing) {
 
 // A 4-simulated-second lockstep run of the mission with the counting window from the start
 // barrier on; ASSERTs inside, so the caller checks HasFatalFailure().
-void run_counted_lockstep(Runtime& runtime, RunSummary& summary) {
+void run_counted_lockstep(Runtime& runtime, RunSummary& summary, double duration_s = 4.0,
+                          RunOptions* used = nullptr) {
   ErrorText err;
   ASSERT_TRUE(runtime.init(1, RunMode::kLockstep, err)) << err.text;
-  RunOptions options;
-  options.duration_s = 4.0;
+  RunOptions local;
+  RunOptions& options = used != nullptr ? *used : local;
+  options.duration_s = duration_s;
   options.seed = 1;
   RunHooks hooks{&start_counting, &stop_counting, nullptr};
   summary = runtime.run(options, &hooks);
@@ -181,6 +187,43 @@ TEST(ZeroAllocation, LocalizationOnAPriorMapAllocatesNothing) {
   EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
   EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
   EXPECT_GT(runs_of(runtime.scheduler(), "localize"), 100U);
+}
+
+// A kidnapped robot on the prior map, found again by a check; kidnapped again into a look-alike
+// place, lost and stopped, found by the operator's pose: the searches' background slices, the
+// health watch, the mailbox and the events all inside the counted window.
+TEST(ZeroAllocation, KidnapAndTheOperatorsPoseAllocateNothing) {
+  MissionConfig mission =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office_lookalike.yaml");
+  FaultConfig first = mission.faults[0];
+  first.at = 1.0;
+  first.jump[0] = 12.0;  // the shipped office_kidnap's: the scans still fit, worse
+  first.jump[1] = 6.0;
+  first.jump[2] = 1.5708;
+  mission.faults[0].at = 3.5;  // the look-alike place
+  mission.faults[1].at = 5.5;  // the operator's pose: the robot has turned on the spot by then
+  mission.faults[1].jump[0] = 8.2;
+  mission.faults[1].jump[1] = -0.3;
+  mission.faults[1].jump[2] = 0.6;
+  mission.faults.insert(mission.faults.begin(), first);
+  Runtime runtime(std::move(mission));
+  RunSummary summary;
+  RunOptions options;
+  run_counted_lockstep(runtime, summary, 6.5, &options);
+  if (HasFatalFailure()) return;
+  EXPECT_EQ(g_allocations.load(), 0U) << "heap allocations after the start barrier";
+  EXPECT_EQ(g_frees.load(), 0U) << "heap frees after the start barrier";
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "strider_zero_alloc_kidnap.json").string();
+  ErrorText err;
+  ASSERT_TRUE(runtime.write_report(path, options, summary, err)) << err.text;
+  const nlohmann::json r = nlohmann::json::parse(std::ifstream(path));
+  std::filesystem::remove(path);
+  const nlohmann::json& loc = r["localization"];
+  EXPECT_GE(loc["check_corrections"].get<int>(), 1) << loc.dump();
+  EXPECT_GE(loc["ambiguous_searches"].get<int>(), 1) << loc.dump();
+  EXPECT_EQ(loc["operator_poses"].get<int>(), 1) << loc.dump();
+  EXPECT_TRUE(loc["localized"].get<bool>());
 }
 
 // The RGB-D stair detector's whole path inside the counted window: frames through the FIFO,

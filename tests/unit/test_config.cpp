@@ -269,6 +269,14 @@ INSTANTIATE_TEST_SUITE_P(
                 "1}",
                 "office.yaml: mission.faults[0].node: expected the node id of one of the robot's "
                 "drives, got 9"},
+        BadCase{"KidnapIntoACabinet", "missions/office.yaml", "  speed: 0.3",
+                "  speed: 0.3\n  faults:\n    - {kind: kidnap, at: 1, to: [6.0, 1.0, 0.0]}",
+                "office.yaml: mission.faults[0].to: expected a pose where the robot's footprint "
+                "(0.63 x 0.5 m) is clear, it overlaps boxes[0]"},
+        BadCase{"SetPoseIntoAWall", "missions/office.yaml", "  speed: 0.3",
+                "  speed: 0.3\n  faults:\n    - {kind: set_pose, at: 1, pose: [0.0, 0.0, 0.0]}",
+                "office.yaml: mission.faults[0].pose: expected a pose where the robot's footprint "
+                "(0.63 x 0.5 m) is clear, it overlaps walls[2]"},
         BadCase{"SpeedAboveLimit", "missions/office.yaml", "  speed: 0.3", "  speed: 0.9",
                 "office.yaml: mission.speed: expected at most the robot's max_speed (0.7 m/s), got "
                 "0.9"},
@@ -404,6 +412,21 @@ TEST(Config, FaultScheduleIsRead) {
   EXPECT_EQ(m.faults[9].kind, FaultKind::kEstopRelease);
   EXPECT_EQ(m.faults[11].kind, FaultKind::kCommandSilence);
   EXPECT_DOUBLE_EQ(m.faults[11].duration, 1.5);
+  const MissionConfig k =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office_kidnap.yaml");
+  ASSERT_EQ(k.faults.size(), 1U);
+  EXPECT_EQ(k.faults[0].kind, FaultKind::kKidnap);
+  EXPECT_DOUBLE_EQ(k.faults[0].at, 20.0);
+  EXPECT_DOUBLE_EQ(k.faults[0].jump[0], 12.0);
+  EXPECT_DOUBLE_EQ(k.faults[0].jump[1], 6.0);
+  EXPECT_NEAR(k.faults[0].jump[2], 1.5708, 1e-9);
+  EXPECT_FALSE(k.map_file.empty());
+  const MissionConfig l =
+      load_mission(std::string(STRIDER_SOURCE_DIR) + "/config/missions/office_lookalike.yaml");
+  ASSERT_EQ(l.faults.size(), 2U);
+  EXPECT_EQ(l.faults[1].kind, FaultKind::kSetPose);
+  EXPECT_DOUBLE_EQ(l.faults[1].jump[0], 8.3);
+  EXPECT_DOUBLE_EQ(l.faults[1].jump[2], 0.15);
 }
 
 // The drive bench commands: usage errors, and a robot file that does not name real hardware

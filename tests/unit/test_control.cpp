@@ -96,6 +96,33 @@ TEST(Control, AFullQueueAndRouteModeRefuse) {
   EXPECT_EQ(p.port.refused.load(), 2U);
 }
 
+// The operator's pose for a robot on a prior map: the newest posted one reaches the localizer,
+// once; without a prior map it is refused, and malformed ones change nothing.
+TEST(Control, APoseReachesTheLocalizerOnlyOnAPriorMap) {
+  Port p;
+  EXPECT_EQ(p.ask("pose 1 2 0.5").rfind("error: no prior map", 0), 0U);
+  PoseMailbox box;
+  p.port.pose = &box;
+  PoseRequest r;
+  EXPECT_FALSE(box.take(r));
+  for (const char* bad : {"pose", "pose 1 2", "pose 1 2 nan", "pose 1e9 0 0", "pose 1 2 7"}) {
+    EXPECT_EQ(p.ask(bad).rfind("error: ", 0), 0U) << bad;
+  }
+  EXPECT_FALSE(box.take(r));
+  const std::string reply = p.ask("pose 8.2 -0.4 0.1");
+  EXPECT_EQ(reply.rfind("pose set x=8.200 y=-0.400 yaw=0.100", 0), 0U) << reply;
+  EXPECT_EQ(reply.substr(reply.size() - 3), "ok\n");
+  (void)p.ask("pose 9 -0.5 0");  // the newest wins
+  ASSERT_TRUE(box.take(r));
+  EXPECT_EQ(r.x, 9.0);
+  EXPECT_EQ(r.y, -0.5);
+  EXPECT_EQ(r.yaw, 0.0);
+  EXPECT_FALSE(box.take(r)) << "taken once";
+  EXPECT_EQ(p.port.refused.load(), 1U);
+  GoalRequest g;
+  EXPECT_FALSE(p.port.goals.try_pop(g)) << "a pose is not a goal";
+}
+
 TEST(Control, StatusNamesEveryDeviceAndTheChain) {
   Port p;
   const core::TimeNs stamp = 5;

@@ -404,14 +404,17 @@ struct RoomMap {
   static constexpr int kW = 280, kH = 200;  // 14 x 10 m from (-7, -5)
   std::vector<std::uint8_t> trinary, codes;
   GridView view() const { return {codes.data(), kW, kH, 0.05, -7.0, -5.0}; }
-  RoomMap() : trinary(kW * kH, kMapUnknownCell), codes(kW * kH) {
+  // The world's walls on free space |x| < half_x, |y| < half_y.
+  explicit RoomMap(const std::vector<Segment>& world = room(), double half_x = 6.0,
+                   double half_y = 4.0)
+      : trinary(kW * kH, kMapUnknownCell), codes(kW * kH) {
     for (int y = 0; y < kH; ++y) {
       for (int x = 0; x < kW; ++x) {
         const double wx = -7.0 + (x + 0.5) * 0.05, wy = -5.0 + (y + 0.5) * 0.05;
-        if (std::fabs(wx) < 6.0 && std::fabs(wy) < 4.0) trinary[y * kW + x] = kFree;
+        if (std::fabs(wx) < half_x && std::fabs(wy) < half_y) trinary[y * kW + x] = kFree;
       }
     }
-    for (const Segment& sg : room()) {
+    for (const Segment& sg : world) {
       const double len = std::hypot(sg.x1 - sg.x0, sg.y1 - sg.y0);
       for (double t = 0.0; t <= 1.0; t += 0.01 / len) {
         const int x = static_cast<int>(std::floor((sg.x0 + t * (sg.x1 - sg.x0) + 7.0) / 0.05));
@@ -419,15 +422,25 @@ struct RoomMap {
         trinary[y * kW + x] = kOccupied;
       }
     }
-    trinary_to_codes(trinary.data(), kW, kH, kOccupied, kFree, codes.data());
+    trinary_to_codes(trinary.data(), kW, kH, kOccupied, kFree, 0.05, LocalizerParams{}.field_sigma,
+                     codes.data());
   }
   static constexpr std::uint8_t kFree = 0, kOccupied = 254, kMapUnknownCell = 255;
 };
 
+// Two 6 x 6 m rooms side by side, alike but for a box in the right-hand one (x > 0): a robot
+// carried from one to the other at the same place in the room sees the same walls.
+std::vector<Segment> twin_rooms() {
+  return {{-6, -3, 6, -3},    {6, -3, 6, 3},      {6, 3, -6, 3},     {-6, 3, -6, -3},
+          {0, -3, 0, 3},      {-5, -3, -5, -2},   {1, -3, 1, -2},    {-1.5, 3, -1.5, 2.2},
+          {4.5, 3, 4.5, 2.2}, {4, -0.5, 5, -0.5}, {5, -0.5, 5, 0.5}, {5, 0.5, 4, 0.5},
+          {4, 0.5, 4, -0.5}};
+}
+
 LaserScan scan_at(const Pose2& truth, const Pose2& odom, std::vector<float>& r,
-                  strider::core::TimeNs t) {
+                  strider::core::TimeNs t, const std::vector<Segment>& world = room()) {
   const std::size_t n = 361;
-  r = cast(room(), truth, n, -kPi / 2, kPi / (n - 1));
+  r = cast(world, truth, n, -kPi / 2, kPi / (n - 1));
   LaserScan s;
   s.stamp = t;
   s.ranges = r.data();
@@ -438,6 +451,32 @@ LaserScan scan_at(const Pose2& truth, const Pose2& odom, std::vector<float>& r,
   s.has_odom = true;
   return s;
 }
+
+// A localizer on the twin rooms' map.
+struct TwinRoomsLocalizer {
+  std::vector<Segment> world = twin_rooms();
+  RoomMap map{world, 6.0, 3.0};
+  std::unique_ptr<MapLocalizer> loc = std::make_unique<MapLocalizer>();
+  LocalizerParams p;
+  std::vector<float> r;
+  explicit TwinRoomsLocalizer(bool background, int global_every = 10) {
+    p.max_points = 400;
+    p.search_in_background = background;
+    p.global_every = global_every;
+    EXPECT_TRUE(loc->init(p, map.view()));
+  }
+  LaserScan scan(const Pose2& truth, const Pose2& odom, strider::core::TimeNs t) {
+    return scan_at(truth, odom, r, t, world);
+  }
+  // The localizer's pose is the truth, and so is the next scan's track from there.
+  void expect_at(const Pose2& truth, const Pose2& odom, strider::core::TimeNs t) {
+    EXPECT_LT(std::hypot(loc->pose().x - truth.x, loc->pose().y - truth.y), 0.05);
+    EXPECT_NEAR(strider::core::wrap_angle(loc->pose().yaw - truth.yaw), 0.0, 0.02);
+    const LocalizeResult res = loc->add_scan(scan(truth, odom, t));
+    EXPECT_TRUE(res.localized);
+    EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05);
+  }
+};
 
 // Logged robots' odometry stalls: the pose repeats for a few scans while the robot turns on, then
 // jumps to where it is. The catch-up is measured from the scan where it last moved (the scans
@@ -525,6 +564,152 @@ TEST(MapLocalizer, FindsAnUnknownStartAndRecoversFromAPoseJump) {
   EXPECT_LE(found_after, p.lost_after + p.global_every + 1);
   EXPECT_GE(loc->counters().relocalisations, 2U);
   EXPECT_GT(loc->counters().bad_fits, 0U);
+}
+
+// The robot's way: the global search runs in slices of headings in a background task while
+// the scans go on arriving and the robot (here) goes on moving on its odometry; the pose found
+// on the searched scan is carried to the newest one by the odometry since.
+TEST(MapLocalizer, TheSearchInBackgroundSlicesFindsTheRobotWhereItIsNow) {
+  const RoomMap map;
+  auto loc = std::make_unique<MapLocalizer>();
+  LocalizerParams p;
+  p.max_points = 400;
+  p.search_in_background = true;
+  ASSERT_TRUE(loc->init(p, map.view()));
+  Pose2 truth{2.5, -1.0, 2.2}, odom{1.0, 2.0, 0.3};
+  std::vector<float> r;
+  const Pose2 step{0.04, 0.0, 0.02};
+  int slices = 0;
+  Pose2 scanned{};  // where the newest scan was taken
+  for (int k = 0; k < 40 && !loc->localized(); ++k) {
+    scanned = truth;
+    const LocalizeResult res = loc->add_scan(scan_at(truth, odom, r, (k + 1) * 100'000'000LL));
+    EXPECT_FALSE(res.localized) << "the scan path searches nothing itself";
+    ASSERT_TRUE(loc->searching()) << k;
+    const bool found = loc->search_step(2);
+    ++slices;
+    EXPECT_EQ(found, loc->localized());
+    truth = compose(truth, step);
+    odom = compose(odom, step);
+  }
+  ASSERT_TRUE(loc->localized());
+  EXPECT_EQ(slices, p.global_sectors / 2 + 1)
+      << "two of the sectors per slice, then the refinement";
+  EXPECT_FALSE(loc->searching());
+  EXPECT_EQ(loc->counters().global_searches, 1U);
+  EXPECT_EQ(loc->counters().relocalisations, 1U);
+  // pose() is where the newest scan was taken, sixteen scans after the searched one.
+  EXPECT_LT(std::hypot(loc->pose().x - scanned.x, loc->pose().y - scanned.y), 0.05);
+  EXPECT_NEAR(strider::core::wrap_angle(loc->pose().yaw - scanned.yaw), 0.0, 0.02);
+  // Tracking from there; a check every five scans of a pose that is right changes nothing.
+  p.verify_every = 5;
+  loc = std::make_unique<MapLocalizer>();
+  ASSERT_TRUE(loc->init(p, map.view()));
+  loc->set_pose(truth);
+  for (int k = 0; k < 40; ++k) {
+    const LocalizeResult res = loc->add_scan(scan_at(truth, odom, r, (60 + k) * 100'000'000LL));
+    ASSERT_TRUE(res.localized) << k;
+    EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
+    (void)loc->search_step(8);
+    truth = compose(truth, step);
+    odom = compose(odom, step);
+  }
+  EXPECT_GE(loc->counters().verifications, 3U);
+  EXPECT_EQ(loc->counters().corrections, 0U);
+  EXPECT_EQ(loc->counters().relocalisations, 0U);
+}
+
+// Kidnapped into the look-alike room: the walls still fit the old room well enough to track,
+// but the fit drops (the box lands on free space), which starts a check; the map's best pose,
+// in the other room, fits clearly better and the robot is moved there.
+TEST(MapLocalizer, ACheckFindsAKidnappedRobotThatStillFitsALookAlikePlace) {
+  TwinRoomsLocalizer f(true);
+  auto& loc = f.loc;
+  const LocalizerParams& p = f.p;
+  Pose2 truth{-3.6, 0.1, 0.05}, odom{};
+  loc->set_pose(truth);
+  const Pose2 step{0.02, 0.0, 0.0};
+  strider::core::TimeNs t = 0;
+  for (int k = 0; k < 15; ++k) {
+    const LocalizeResult res = loc->add_scan(f.scan(truth, odom, t += 100'000'000));
+    ASSERT_TRUE(res.localized);
+    EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
+    EXPECT_FALSE(loc->search_step(4)) << k;
+    truth = compose(truth, step);
+    odom = compose(odom, step);
+  }
+  EXPECT_EQ(loc->counters().verifications, 0U) << "a steady fit starts no check";
+  truth.x += 6.0;  // the same place in the other room; the odometry saw nothing
+  int found_after = -1;
+  for (int k = 0; k < 30; ++k) {
+    const LocalizeResult res = loc->add_scan(f.scan(truth, odom, t += 100'000'000));
+    EXPECT_TRUE(res.localized) << "tracking goes on meanwhile: the old room still fits " << k;
+    if (loc->search_step(4)) {
+      found_after = k;
+      break;
+    }
+    truth = compose(truth, step);
+    odom = compose(odom, step);
+  }
+  ASSERT_GE(found_after, 0) << "never corrected";
+  EXPECT_LE(found_after, 4 + p.global_sectors / 4);
+  EXPECT_EQ(loc->counters().corrections, 1U);
+  f.expect_at(truth, odom, t += 100'000'000);
+}
+
+// Lost where both rooms fit the scan alike: the localizer takes neither (a wrong one would send
+// the robot into the wrong room) and stays lost; once the box is in view it is found.
+TEST(MapLocalizer, ALookAlikePlaceLeavesTheRobotLostUntilTheScanTellsThemApart) {
+  TwinRoomsLocalizer f(false, 1);
+  auto& loc = f.loc;
+  const Pose2 odom{};
+  const Pose2 in_left{-3.0, 0.0, 0.0};  // facing the dividing wall: the box is behind it
+  for (int k = 0; k < 3; ++k) {
+    const LocalizeResult res = loc->add_scan(f.scan(in_left, odom, (k + 1) * 100'000'000LL));
+    EXPECT_FALSE(res.localized) << k;
+  }
+  EXPECT_EQ(loc->counters().global_searches, 3U);
+  EXPECT_EQ(loc->counters().ambiguous_searches, 3U);
+  EXPECT_EQ(loc->counters().relocalisations, 0U);
+  const Pose2 in_right{3.0, 0.0, 0.0};  // facing the box
+  const LocalizeResult res = loc->add_scan(f.scan(in_right, odom, 400'000'000LL));
+  ASSERT_TRUE(res.localized);
+  EXPECT_LT(std::hypot(res.pose.x - in_right.x, res.pose.y - in_right.y), 0.05);
+  EXPECT_EQ(loc->counters().relocalisations, 1U);
+}
+
+// What one scan cannot tell a person can: the operator's pose (a metre and a few degrees off)
+// puts the lost robot in the right one of the look-alike rooms; a pose where the scan fits
+// nowhere near is not taken.
+TEST(MapLocalizer, AnOperatorsPoseSettlesALookAlikePlace) {
+  TwinRoomsLocalizer f(true);
+  auto& loc = f.loc;
+  const Pose2 odom{};
+  const Pose2 truth{-3.0, 0.0, 0.0};
+  strider::core::TimeNs t = 0;
+  auto run_search = [&] {
+    bool found = false;
+    for (int i = 0; i < 40 && loc->searching(); ++i) found = loc->search_step(4);
+    return found;
+  };
+  (void)loc->add_scan(f.scan(truth, odom, t += 100'000'000));
+  EXPECT_FALSE(run_search()) << "alike: neither room taken";
+  EXPECT_EQ(loc->counters().ambiguous_searches, 1U);
+  EXPECT_FALSE(loc->localized());
+  // A hint in the wrong place (a wall stub's corner, facing away): nothing fits there.
+  loc->set_hint({-5.5, -2.5, 2.5});
+  (void)loc->add_scan(f.scan(truth, odom, t += 100'000'000));
+  EXPECT_EQ(loc->search_kind(), SearchKind::kHint);
+  EXPECT_FALSE(run_search());
+  EXPECT_EQ(loc->counters().refused_hints, 1U);
+  EXPECT_FALSE(loc->localized());
+  loc->set_hint({-2.3, 0.6, 0.3});  // about right: 0.9 m and 17 degrees off
+  (void)loc->add_scan(f.scan(truth, odom, t += 100'000'000));
+  ASSERT_TRUE(run_search());
+  EXPECT_EQ(loc->search_kind(), SearchKind::kHint);
+  EXPECT_TRUE(loc->localized());
+  EXPECT_EQ(loc->counters().operator_poses, 1U);
+  f.expect_at(truth, odom, t += 100'000'000);
 }
 
 TEST(Carmen, ParsesFlaserAndRobotlaserAndNamesTheBadLine) {

@@ -62,6 +62,11 @@ void SimPlant::jump_estimate(double dx, double dy, double dyaw) {
   jump_requested_.store(true, std::memory_order_release);
 }
 
+void SimPlant::kidnap(const core::Pose2& to) {
+  pending_kidnap_ = to;
+  kidnap_requested_.store(true, std::memory_order_release);
+}
+
 void SimPlant::step(core::TimeNs now) {
   const SimCost::Scope cost(cost_, SimCost::kPlant);
   if (hook_ != nullptr) hook_(hook_ctx_, now);
@@ -102,6 +107,10 @@ void SimPlant::step(core::TimeNs now) {
   }
 
   BodyState s = body_->state();
+  if (kidnap_requested_.exchange(false, std::memory_order_acq_rel)) {
+    s.pose = pending_kidnap_;  // before the step's motion: the odometry sees no increment
+    touching_ = false;
+  }
   const double mid = s.pose.yaw + 0.5 * w * dt;
   core::Pose2 next{s.pose.x + v * dt * std::cos(mid), s.pose.y + v * dt * std::sin(mid),
                    s.pose.yaw + w * dt};

@@ -278,6 +278,8 @@ enum class FaultKind : std::uint8_t {
   kSensorDropout,
   kNanRanges,
   kPoseJump,
+  kKidnap,   // the simulated robot is carried elsewhere; nothing but its scans can tell
+  kSetPose,  // not a fault: the operator tells the robot where it is (strider ctl pose)
   kCanBusOff,
   kHeartbeatLoss,
   kEstopPress,
@@ -294,7 +296,7 @@ struct FaultConfig {
   double duration = 0.0;
   std::string sensor;          // dropout, nan_ranges
   std::uint8_t node = 0;       // heartbeat_loss
-  double jump[3] = {0, 0, 0};  // pose_jump: dx, dy, dyaw
+  double jump[3] = {0, 0, 0};  // pose_jump: dx, dy, dyaw; kidnap, set_pose: x, y, yaw (world)
 };
 
 struct MissionConfig {

@@ -97,6 +97,9 @@ class SimPlant final : public SimClock::Stepper {
   SimPoseSource& pose_source() { return pose_source_; }
   // The estimate jumps by (dx, dy, dyaw): a relocalisation error, as a fault.
   void jump_estimate(double dx, double dy, double dyaw);
+  // The body itself is carried to `to` (a kidnapping, as a fault): the wheels and the gyro
+  // see nothing of it, the robot's own scans do. Applied at the next step.
+  void kidnap(const core::Pose2& to);
   SimMotorController& drive(std::size_t i) { return *drives_[i]; }
   [[nodiscard]] std::size_t wheel_count() const { return count_; }
   // Index of the drive with this node id, or -1.
@@ -130,6 +133,8 @@ class SimPlant final : public SimClock::Stepper {
   double slip_rate_ = 0.0;  // rad/s the body turns beyond what the wheels say
   double pending_jump_[3] = {0, 0, 0};
   std::atomic<bool> jump_requested_{false};
+  core::Pose2 pending_kidnap_{};
+  std::atomic<bool> kidnap_requested_{false};
   core::TimeNs last_ = -1;
   bool touching_ = false;
   std::uint64_t collisions_ = 0;
