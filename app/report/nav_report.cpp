@@ -168,6 +168,8 @@ void write_navigation(JsonWriter& j, const Runtime::Parts& p, const MissionConfi
   j.field("slowdowns", t.backpressure_events);
   j.field("slowed_s", core::to_seconds(t.backpressure_time));
   j.field("max_queued", t.max_queued);
+  j.field("pose_checks", t.doubt_events);
+  j.field("pose_check_slowed_s", core::to_seconds(t.doubt_time));
   j.end_object();
   j.begin_object("map");
   const perception::OccupancyMapper& m = p.mapper;

@@ -37,7 +37,8 @@ enum class EventKind : std::uint8_t {
   kGoalInfeasible,  // subject: why; value: goal index
   kRecovery,        // subject: the behaviour
   kSlowedDown,      // value: queued chunks; the robot slows for perception
-  kSpeedRestored,   // perception caught up
+  kSpeedRestored,   // perception caught up (subject localization: the check ended)
+  kSlowedForCheck,  // the localizer checks its pose after its fit dropped; the robot slows
   kGoalAdded,       // value: goal index (an operator's goal)
   kGoalRefused,     // subject: why
   kGoalsCancelled,  // value: how many goals the operator's cancel ended
@@ -97,6 +98,8 @@ inline const char* event_name(EventKind k) {
       return "recovery";
     case EventKind::kSlowedDown:
       return "slowed_for_perception";
+    case EventKind::kSlowedForCheck:
+      return "slowed_for_pose_check";
     case EventKind::kSpeedRestored:
       return "speed_restored";
     case EventKind::kGoalAdded:

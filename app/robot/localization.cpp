@@ -196,6 +196,7 @@ void LocalizationTask::run(core::TimeNs now) {
       }
       const std::uint64_t fits = prior.counters().tracked + prior.counters().relocalisations;
       map_pose = prior.add_scan(ls).pose;  // while lost: the odometry carries it
+      pose_in_doubt.store(prior.in_doubt(), std::memory_order_relaxed);
       fitted_ = prior.counters().tracked + prior.counters().relocalisations != fits;
       if (fitted_) localized_stamp = scan.stamp;
     } else {
@@ -244,6 +245,7 @@ void LocalizationTask::run_background(core::TimeNs now) {
                                                               : "lost",
                      std::hypot(d.x, d.y));
     }
+    pose_in_doubt.store(prior.in_doubt(), std::memory_order_relaxed);
     const double ms = core::to_seconds(cpu_clock->now() - t0) * 1e3;
     ++counters.background_slices;
     counters.background_ms += ms;

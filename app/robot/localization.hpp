@@ -113,8 +113,11 @@ struct LocalizationTask {
   static constexpr core::TimeNs kLostAfter = 500'000'000;  // the health watch's age
   int sectors_per_slice = 2;  // of the global search's sectors, per background slice (10 Hz)
   PoseMailbox pose_requests;  // the operator's pose on the prior map (strider ctl pose)
-  bool fitted_ = false;       // the newest matched scan fitted the prior map
-  Counters counters;          // localization thread only
+  // A check of the tracked pose is under way because the fit dropped (the planner slows
+  // meanwhile: the pose may be a look-alike place's). Written here, read by the planner.
+  std::atomic<bool> pose_in_doubt{false};
+  bool fitted_ = false;  // the newest matched scan fitted the prior map
+  Counters counters;     // localization thread only
   // scan_ingest's side: scans it could not queue (the localizer fell behind).
   std::atomic<std::uint64_t> queue_full{0};
   std::atomic<std::uint64_t> offered{0};

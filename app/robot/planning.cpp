@@ -135,6 +135,16 @@ void PlanningTask::run_navigation(core::TimeNs now) {
     if (events != nullptr) events->record(now, EventKind::kSpeedRestored);
   }
   if (slowed && last_run_ >= 0) backpressure_time += now - last_run_;
+  const bool doubt = pose_in_doubt != nullptr && pose_in_doubt->load(std::memory_order_relaxed);
+  if (doubt != doubted) {
+    doubted = doubt;
+    doubt_events += doubt ? 1 : 0;
+    if (events != nullptr) {
+      events->record(now, doubt ? EventKind::kSlowedForCheck : EventKind::kSpeedRestored,
+                     "localization");
+    }
+  }
+  if (doubted && last_run_ >= 0) doubt_time += now - last_run_;
   last_run_ = now;
 
   // The operator's requests: a goal joins the queue, a cancel ends every goal.
@@ -153,7 +163,7 @@ void PlanningTask::run_navigation(core::TimeNs now) {
   const std::uint64_t recoveries_before = navigator->recoveries();
   const nav::NavOutput o =
       navigator->update(now, pose_.pose, velocity->load(), *local, global_changed_,
-                        slowed ? config.backpressure_speed : 1.0, cpu_clock);
+                        slowed || doubted ? config.backpressure_speed : 1.0, cpu_clock);
   global_changed_ = false;
   if (events != nullptr && navigator->recoveries() != recoveries_before) {
     events->record(now, EventKind::kRecovery, nav::recovery_name(navigator->recovery_kind()));

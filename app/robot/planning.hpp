@@ -77,6 +77,12 @@ struct PlanningTask {
   core::TimeNs backpressure_time = 0;     // total time slowed
   std::uint32_t max_queued = 0;
   bool slowed = false;
+  // On a prior map: the localizer checks its pose after its fit dropped; the robot slows to
+  // backpressure_speed meanwhile (it may be driving on a look-alike place's pose).
+  const std::atomic<bool>* pose_in_doubt = nullptr;
+  bool doubted = false;
+  std::uint64_t doubt_events = 0;  // times the robot slowed for a check
+  core::TimeNs doubt_time = 0;     // total time slowed for checks
   // Goals whose outcome was logged (written here, read by the progress line's thread).
   std::atomic<std::size_t> goals_settled{0};
   std::uint64_t prior_cells = 0;  // cells the loaded map decided

@@ -280,6 +280,7 @@ bool Runtime::init(std::uint64_t seed, RunMode mode, ErrorText& error) {
   p.control.mission = config_.name.c_str();
   p.control.backend = p.backend->name();
   if (p.goals_mode) p.planning_task.requests = &p.control.goals;
+  if (pose_box != nullptr) p.planning_task.pose_in_doubt = &p.localization_task.pose_in_doubt;
 
   // Task table: each row's binder hands over its task; rows for absent parts are left out.
   for (std::size_t g = 0; g < std::size(kGroupTable); ++g) {

@@ -201,8 +201,9 @@ bool MapLocalizer::near(const core::Pose2& a, const core::Pose2& b) const {
 
 void MapLocalizer::start_search(std::size_t n, SearchKind kind) {
   std::copy(points_, points_ + n, snapshot_);
-  search_ = Search{true,          kind, 0, n, last_odom_, kind == SearchKind::kHint ? hint_ : pose_,
-                   SearchResult{}};
+  search_ = Search{
+      true,          kind, false, 0, n, last_odom_, kind == SearchKind::kHint ? hint_ : pose_,
+      SearchResult{}};
   if (kind == SearchKind::kCheck) ++counters_.verifications;
 }
 
@@ -301,10 +302,13 @@ LocalizeResult MapLocalizer::add_scan(const LaserScan& scan) {
       if (!p_.search_in_background && continue_search(p_.sectors_per_scan)) {
         out.score = match_score(map_, points_, n, pose_);  // moved
       }
-    } else if ((score_level_ > 0.0F && out.score < p_.verify_drop * score_level_) ||
-               (p_.verify_every > 0 && ++since_verify_ >= p_.verify_every)) {
-      since_verify_ = 0;
-      start_search(n, SearchKind::kCheck);  // from the next scan on, beside the tracking
+    } else {
+      const bool dropped = score_level_ > 0.0F && out.score < p_.verify_drop * score_level_;
+      if (dropped || (p_.verify_every > 0 && ++since_verify_ >= p_.verify_every)) {
+        since_verify_ = 0;
+        start_search(n, SearchKind::kCheck);  // from the next scan on, beside the tracking
+        search_.dropped = dropped;
+      }
     }
     score_level_ = score_level_ > 0.0F ? 0.9F * score_level_ + 0.1F * out.score : out.score;
   } else {

@@ -3,7 +3,8 @@
 # carries the simulated body 8 m on at 20 s, into the north leg, facing north; the wheels and
 # the gyro see nothing. The robot must find itself again from its scans alone (the check's
 # whole-map search), within two seconds, and still reach its goal without touching anything;
-# the simulator's truth only scores it. Then office_lookalike: kidnapped into a place one scan
+# the simulator's truth only scores it (the search slices' time is a benchmark's figure,
+# strider_bench_slam, not this test's: it runs under the sanitizers too). Then office_lookalike: kidnapped into a place one scan
 # cannot tell from two others, the robot must stay lost and stopped until the operator's pose
 # (the schedule's set_pose, as `strider ctl pose` gives it) settles it, then reach its goal.
 set -euo pipefail
@@ -27,8 +28,7 @@ assert loc["queue_full"] == 0, loc
 assert loc["error"]["ate_mean_m"] <= 0.3, loc["error"]
 assert r["mission"]["completed"] is True and r["mission"]["collisions"] == 0, r["mission"]
 assert all(g["outcome"] == "reached" for g in r["navigation"]["goals"]), r["navigation"]["goals"]
-tasks = {t["name"]: t for t in r["scheduler"]["tasks"]}
-assert tasks["loop_closure"]["max_us"] < tasks["loop_closure"]["budget_us"], tasks["loop_closure"]
+assert r["navigation"]["backpressure"]["pose_checks"] >= 1, r["navigation"]["backpressure"]
 print("kidnap ok: relocalised %.1f s after, by %s, %.1f m; ATE mean %.3f m" %
       (f["relocalised_s"] - f["at_s"], f["relocalised_by"], f["relocalised_m"],
        loc["error"]["ate_mean_m"]))

@@ -610,6 +610,7 @@ TEST(MapLocalizer, TheSearchInBackgroundSlicesFindsTheRobotWhereItIsNow) {
     const LocalizeResult res = loc->add_scan(scan_at(truth, odom, r, (60 + k) * 100'000'000LL));
     ASSERT_TRUE(res.localized) << k;
     EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
+    EXPECT_FALSE(loc->in_doubt()) << "a routine check is no doubt " << k;
     (void)loc->search_step(8);
     truth = compose(truth, step);
     odom = compose(odom, step);
@@ -641,9 +642,11 @@ TEST(MapLocalizer, ACheckFindsAKidnappedRobotThatStillFitsALookAlikePlace) {
   EXPECT_EQ(loc->counters().verifications, 0U) << "a steady fit starts no check";
   truth.x += 6.0;  // the same place in the other room; the odometry saw nothing
   int found_after = -1;
+  bool doubted = false;  // the check started by the drop puts the pose in doubt meanwhile
   for (int k = 0; k < 30; ++k) {
     const LocalizeResult res = loc->add_scan(f.scan(truth, odom, t += 100'000'000));
     EXPECT_TRUE(res.localized) << "tracking goes on meanwhile: the old room still fits " << k;
+    doubted = doubted || loc->in_doubt();
     if (loc->search_step(4)) {
       found_after = k;
       break;
@@ -652,6 +655,8 @@ TEST(MapLocalizer, ACheckFindsAKidnappedRobotThatStillFitsALookAlikePlace) {
     odom = compose(odom, step);
   }
   ASSERT_GE(found_after, 0) << "never corrected";
+  EXPECT_TRUE(doubted);
+  EXPECT_FALSE(loc->in_doubt());
   EXPECT_LE(found_after, 4 + p.global_sectors / 4);
   EXPECT_EQ(loc->counters().corrections, 1U);
   f.expect_at(truth, odom, t += 100'000'000);

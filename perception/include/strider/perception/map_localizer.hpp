@@ -102,6 +102,10 @@ class MapLocalizer {
   // moving the estimate (pose()).
   bool search_step(int max_sectors);
   [[nodiscard]] SearchKind search_kind() const { return search_.kind; }
+  // A check under way because the fit dropped: the tracked pose may be a look-alike's.
+  [[nodiscard]] bool in_doubt() const {
+    return search_.active && search_.kind == SearchKind::kCheck && search_.dropped;
+  }
   [[nodiscard]] bool searching() const { return search_.active; }
   [[nodiscard]] const core::Pose2& pose() const { return pose_; }
   [[nodiscard]] const LocalizerCounters& counters() const { return counters_; }
@@ -113,6 +117,7 @@ class MapLocalizer {
   struct Search {
     bool active = false;
     SearchKind kind = SearchKind::kLost;
+    bool dropped = false;  // kCheck: started by a drop of the fit, not by verify_every
     int next_sector = 0;
     std::size_t n = 0;  // points in snapshot_
     core::Pose2 odom{};
