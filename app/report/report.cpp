@@ -299,6 +299,7 @@ void write_localization(JsonWriter& j, const Parts& p, const MissionConfig& conf
     j.field("relocalisations", c.relocalisations);
     j.field("checks", c.verifications);
     j.field("check_corrections", c.corrections);
+    j.field("unconfirmed_checks", c.unconfirmed);
     j.field("failed_searches", c.failed_searches);
     j.field("ambiguous_searches", c.ambiguous_searches);
     j.field("operator_poses", c.operator_poses);

@@ -184,8 +184,16 @@ bool MapLocalizer::finish_search() {
   }
   if (verify) {
     // The tracked pose stands unless the map's best fits the same scan clearly better and
-    // lies elsewhere (close by, tracking already has it).
+    // lies elsewhere (close by, tracking already has it), and still does on the newest scan:
+    // one scan full of people or clutter can favour a pose a little way off along a corridor.
     if (near(q.tracked, best) || best_score < tracked + p_.verify_margin) return false;
+    const core::Pose2 moved =
+        compose(best, have_odom_ ? between(q.odom, last_odom_) : core::Pose2{});
+    if (last_n_ < kMinPoints || match_score(map_, points_, last_n_, moved) <
+                                    match_score(map_, points_, last_n_, pose_) + p_.verify_margin) {
+      ++counters_.unconfirmed;
+      return false;
+    }
     ++counters_.corrections;
   }
   // Where the searched scan was taken, moved by what the odometry saw since.
@@ -258,8 +266,9 @@ LocalizeResult MapLocalizer::add_scan(const LaserScan& scan) {
                     static_cast<float>(r * std::sin(a))};
   }
   pose_ = compose(pose_, motion);
+  last_n_ = n;
   LocalizeResult out{pose_, false, 0.0F};
-  if (n < 20) {
+  if (n < kMinPoints) {
     ++counters_.empty_scans;
     out.localized = localized_;
     return out;

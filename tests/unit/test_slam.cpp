@@ -662,6 +662,31 @@ TEST(MapLocalizer, ACheckFindsAKidnappedRobotThatStillFitsALookAlikePlace) {
   f.expect_at(truth, odom, t += 100'000'000);
 }
 
+// One scan that fits the other room better (a glitch, a crowd in front of the scanner) starts a
+// check, but the scans after it fit the tracked pose: the better place elsewhere is not
+// confirmed on the newest scan and the robot is not moved.
+TEST(MapLocalizer, ACheckIsNotTakenOnOneScanAlone) {
+  TwinRoomsLocalizer f(true);
+  auto& loc = f.loc;
+  Pose2 truth{-3.6, 0.1, 0.05}, odom{};
+  loc->set_pose(truth);
+  const Pose2 step{0.02, 0.0, 0.0};
+  strider::core::TimeNs t = 0;
+  for (int k = 0; k < 40; ++k) {
+    // Scan 15 only is taken as if from the same place in the other room.
+    const Pose2 seen = k == 15 ? Pose2{truth.x + 6.0, truth.y, truth.yaw} : truth;
+    const LocalizeResult res = loc->add_scan(f.scan(seen, odom, t += 100'000'000));
+    EXPECT_TRUE(res.localized) << k;
+    EXPECT_FALSE(loc->search_step(4)) << k;
+    if (k != 15) EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
+    truth = compose(truth, step);
+    odom = compose(odom, step);
+  }
+  EXPECT_EQ(loc->counters().verifications, 1U);
+  EXPECT_EQ(loc->counters().unconfirmed, 1U);
+  EXPECT_EQ(loc->counters().corrections, 0U);
+}
+
 // Lost where both rooms fit the scan alike: the localizer takes neither (a wrong one would send
 // the robot into the wrong room) and stays lost; once the box is in view it is found.
 TEST(MapLocalizer, ALookAlikePlaceLeavesTheRobotLostUntilTheScanTellsThemApart) {

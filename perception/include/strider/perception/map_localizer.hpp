@@ -63,6 +63,7 @@ struct LocalizerCounters {
   std::uint64_t failed_searches = 0;     // whole searches that found no pose above the score
   std::uint64_t verifications = 0;       // global searches started while tracking
   std::uint64_t corrections = 0;         // of those, the ones that moved the robot elsewhere
+  std::uint64_t unconfirmed = 0;         // better elsewhere on the searched scan, not on the newest
   std::uint64_t ambiguous_searches = 0;  // two places fitted about as well: none taken
   std::uint64_t operator_poses = 0;      // set_hint searches that put the robot there
   std::uint64_t refused_hints = 0;       // set_hint searches that found no fit near the pose
@@ -130,7 +131,8 @@ class MapLocalizer {
   }
   [[nodiscard]] bool near(const core::Pose2& a, const core::Pose2& b) const;
   static constexpr int kMaxSectors = 64;
-  static constexpr int kMaxRefined = 6;  // sectors' candidates refined on the whole scan
+  static constexpr int kMaxRefined = 6;          // sectors' candidates refined on the whole scan
+  static constexpr std::size_t kMinPoints = 20;  // fewer: an empty scan, nothing to fit
   SearchResult sector_best_[kMaxSectors];
   // Runs max_sectors more of the search; true when it finished and relocalised the robot.
   bool continue_search(int max_sectors);
@@ -148,6 +150,7 @@ class MapLocalizer {
   Point2f* points_ = nullptr;
   Point2f* sparse_ = nullptr;
   Point2f* snapshot_ = nullptr;  // the searched scan's points
+  std::size_t last_n_ = 0;       // points_ of the newest scan
   Search search_{};
   bool localized_ = false, have_odom_ = false, hint_pending_ = false;
   core::Pose2 hint_{};
