@@ -98,9 +98,6 @@ void MapLocalizer::search_sectors(int first, int last) {
   const double sector =
       hint ? 2.0 * p_.hint_angular / p_.hint_sectors : 2.0 * pi / p_.global_sectors;
   const double first_heading = hint ? q.tracked.yaw - p_.hint_angular : -pi;
-  std::size_t m = 0;
-  const std::size_t stride = std::max<std::size_t>(1, q.n / p_.global_points);
-  for (std::size_t i = 0; i < q.n && m < p_.global_points; i += stride) sparse_[m++] = snapshot_[i];
   for (int k = first; k < last; ++k) {
     const double heading = first_heading + (k + 0.5) * sector;
     const core::Pose2 centre =
@@ -115,7 +112,7 @@ void MapLocalizer::search_sectors(int first, int last) {
     // an operator's pose a poorer fit is still taken (the operator has ruled out elsewhere).
     const float least = hint ? p_.min_track_score : p_.min_global_score;
     const float floor = q.best.found ? std::max(q.best.score - p_.rival_window, least) : least;
-    const SearchResult r = global_.search_bnb(pyramid_, sparse_, m, centre, w, floor);
+    const SearchResult r = global_.search_bnb(pyramid_, sparse_, q.sparse, centre, w, floor);
     sector_best_[k] = r;
     if (r.found && (!q.best.found || r.score > q.best.score)) q.best = r;
   }
@@ -210,8 +207,13 @@ bool MapLocalizer::near(const core::Pose2& a, const core::Pose2& b) const {
 void MapLocalizer::start_search(std::size_t n, SearchKind kind) {
   std::copy(points_, points_ + n, snapshot_);
   search_ = Search{
-      true,          kind, false, 0, n, last_odom_, kind == SearchKind::kHint ? hint_ : pose_,
+      true,          kind, false, 0, n, 0, last_odom_, kind == SearchKind::kHint ? hint_ : pose_,
       SearchResult{}};
+  // Branch and bound's points, once for the whole search: every global_points-th of the scan.
+  const std::size_t stride = std::max<std::size_t>(1, n / p_.global_points);
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n && m < p_.global_points; i += stride) sparse_[m++] = snapshot_[i];
+  search_.sparse = m;
   if (kind == SearchKind::kCheck) ++counters_.verifications;
 }
 

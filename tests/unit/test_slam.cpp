@@ -468,6 +468,11 @@ struct TwinRoomsLocalizer {
   LaserScan scan(const Pose2& truth, const Pose2& odom, strider::core::TimeNs t) {
     return scan_at(truth, odom, r, t, world);
   }
+  // One step of the walk: the truth and the odometry move alike.
+  static void walk(Pose2& truth, Pose2& odom, const Pose2& step) {
+    truth = compose(truth, step);
+    odom = compose(odom, step);
+  }
   // The localizer's pose is the truth, and so is the next scan's track from there.
   void expect_at(const Pose2& truth, const Pose2& odom, strider::core::TimeNs t) {
     EXPECT_LT(std::hypot(loc->pose().x - truth.x, loc->pose().y - truth.y), 0.05);
@@ -636,8 +641,7 @@ TEST(MapLocalizer, ACheckFindsAKidnappedRobotThatStillFitsALookAlikePlace) {
     ASSERT_TRUE(res.localized);
     EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
     EXPECT_FALSE(loc->search_step(4)) << k;
-    truth = compose(truth, step);
-    odom = compose(odom, step);
+    TwinRoomsLocalizer::walk(truth, odom, step);
   }
   EXPECT_EQ(loc->counters().verifications, 0U) << "a steady fit starts no check";
   truth.x += 6.0;  // the same place in the other room; the odometry saw nothing
@@ -651,8 +655,7 @@ TEST(MapLocalizer, ACheckFindsAKidnappedRobotThatStillFitsALookAlikePlace) {
       found_after = k;
       break;
     }
-    truth = compose(truth, step);
-    odom = compose(odom, step);
+    TwinRoomsLocalizer::walk(truth, odom, step);
   }
   ASSERT_GE(found_after, 0) << "never corrected";
   EXPECT_TRUE(doubted);
@@ -678,9 +681,10 @@ TEST(MapLocalizer, ACheckIsNotTakenOnOneScanAlone) {
     const LocalizeResult res = loc->add_scan(f.scan(seen, odom, t += 100'000'000));
     EXPECT_TRUE(res.localized) << k;
     EXPECT_FALSE(loc->search_step(4)) << k;
-    if (k != 15) EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
-    truth = compose(truth, step);
-    odom = compose(odom, step);
+    if (k != 15) {
+      EXPECT_LT(std::hypot(res.pose.x - truth.x, res.pose.y - truth.y), 0.05) << k;
+    }
+    TwinRoomsLocalizer::walk(truth, odom, step);
   }
   EXPECT_EQ(loc->counters().verifications, 1U);
   EXPECT_EQ(loc->counters().unconfirmed, 1U);

@@ -120,7 +120,8 @@ class MapLocalizer {
     SearchKind kind = SearchKind::kLost;
     bool dropped = false;  // kCheck: started by a drop of the fit, not by verify_every
     int next_sector = 0;
-    std::size_t n = 0;  // points in snapshot_
+    std::size_t n = 0;       // points in snapshot_
+    std::size_t sparse = 0;  // of them in sparse_ (branch and bound's)
     core::Pose2 odom{};
     core::Pose2 tracked{};  // kCheck: the tracked pose at the snapshot; kHint: the hint
     SearchResult best{};
